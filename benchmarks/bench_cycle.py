@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 import excavator_pin as ep
-from excavator_pin.dynamics import simulate_trajectory
+from excavator_pin.cycle.dynamics import simulate_trajectory
 
 
 def best(fn, repeat: int) -> float:

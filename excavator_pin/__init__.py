@@ -1,21 +1,15 @@
 """Driving moments and power of hydraulic excavators from a URDF, with Pinocchio."""
 
 from .compare import compare
-from .digging_force import ToolForce, iso6015
-from .dynamics import CycleResult, CycleSummary, simulate
+from .cycle import CycleResult, CycleSummary, Soil, Task, compare_characters, load_task, simulate
+from .cycle import trajectory
+from .drives import (DriveStates, Footprint, Hydraulics, LiftCapacity, StabilityResult, ToolForce,
+                     drive_states, iso6015, lift_capacity, load_hydraulics, stability)
 from .errors import (ExcavatorModelError, ExcavatorPinError, GridError, HydraulicsError,
                      SoilError, TaskError, UnreachableError)
-from .grid import Grid
-from .hydraulics import DriveStates, Hydraulics, drive_states, load_hydraulics
-from .kinematics import Envelope, envelope, outer_coordinates, tip_position
-from .lift_capacity import LiftCapacity, lift_capacity
-from .loads import DiggingForce, WorldWrench
-from .model import DEFAULT_ROLES, Excavator, Segment, load
-from .soil import Soil
-from .stability import Footprint, StabilityResult, stability
-from .statics import static_moments
-from .task import Task, compare_characters, load_task, trajectory
-from .workspace import WorkspaceResult, sweep
+from .model import (DEFAULT_ROLES, Envelope, Excavator, Segment, envelope, load,
+                    outer_coordinates, tip_position)
+from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
 
 __version__ = "0.1.0"
 

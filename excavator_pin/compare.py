@@ -18,7 +18,7 @@ cannot reach the task's targets gets rows with ``reachable`` False, ``status`` "
 the reason in ``message`` and NaN figures; it is not an error. The figures (:func:`figures`)
 overlay the models' moments and powers over the cycle, their peaks and energies, and their
 working ranges with the task's targets. Every number comes from the cycle results
-(:class:`~excavator_pin.dynamics.CycleSummary`); nothing is recomputed here.
+(:class:`~excavator_pin.cycle.dynamics.CycleSummary`); nothing is recomputed here.
 """
 
 from __future__ import annotations
@@ -33,11 +33,11 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from . import kinematics
-from .dynamics import CycleResult, simulate
+from .model import kinematics
+from .cycle.dynamics import CycleResult, simulate
 from .errors import ExcavatorModelError, TaskError, UnreachableError
-from .model import JOINT_ROLES, Excavator, load
-from .task import Task, load_task
+from .model.loader import JOINT_ROLES, Excavator, load
+from .cycle.task import Task, load_task
 
 __all__ = ["COLUMNS", "EXTRA_COLUMNS", "ModelRun", "compare", "figures", "run_models",
            "save", "table"]
@@ -97,7 +97,7 @@ def run_models(models: Mapping[str, str | Path | Excavator],
     """Simulate the same ``task`` (None: the default cycle) on every model.
 
     ``models`` maps a label to a URDF path (loaded with the default roles) or to a loaded
-    :class:`~excavator_pin.model.Excavator` (load it yourself to give it its roles). A model
+    :class:`~excavator_pin.model.loader.Excavator` (load it yourself to give it its roles). A model
     that cannot reach the task's targets is kept, with status "unreachable".
     """
     if not isinstance(models, Mapping) or not models:
@@ -156,8 +156,8 @@ def compare(models: Mapping[str, str | Path | Excavator],
             task: Task | str | Path | None = None) -> pd.DataFrame:
     """Run one task on several models; one row per model and joint (module docstring).
 
-    ``models``: label → URDF path or loaded :class:`~excavator_pin.model.Excavator` (each
-    with its own roles); ``task``: a :class:`~excavator_pin.task.Task`, a TOML path or None
+    ``models``: label → URDF path or loaded :class:`~excavator_pin.model.loader.Excavator` (each
+    with its own roles); ``task``: a :class:`~excavator_pin.cycle.task.Task`, a TOML path or None
     (the default cycle).
     """
     return table(run_models(models, task))
@@ -169,7 +169,7 @@ _COLOURS = ("#1f4e79", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#16a085", "#
 
 def _shade_operations(ax, run: ModelRun, label: bool) -> None:
     """The operations shaded in the same colours as simulate's figures."""
-    from .plots import mark_operations
+    from .cycle.figures import mark_operations
 
     mark_operations(ax, run.result.phases, label=label)
 

@@ -16,8 +16,8 @@ import pytest
 from PIL import Image
 
 import excavator_pin
-from excavator_pin.dynamics import simulate
-from excavator_pin.viewer import Viewer
+from excavator_pin.cycle.dynamics import simulate
+from excavator_pin.viewer.scene import Viewer
 
 DRAWN = 0.02      # share of pixels that must change when the model is drawn
 MOVED = 0.01      # share of pixels that must change between two poses

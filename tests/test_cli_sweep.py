@@ -13,8 +13,8 @@ from conftest import DEFAULT_URDF, USER_ROLES
 import excavator_pin as ep
 from excavator_pin.cli import main
 from excavator_pin.cli.sweep import parse_swing, parse_tip_force
-from excavator_pin.loads import DiggingForce, WorldWrench
-from excavator_pin.statics import static_moments_loop
+from excavator_pin.workspace.loads import DiggingForce, WorldWrench
+from excavator_pin.workspace.statics import static_moments_loop
 
 
 def test_sweep_writes_npz_summary_maps_and_figures(tmp_path, capsys):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import MODELS
 
-from excavator_pin import design
-from excavator_pin.model import default_model_path
+from excavator_pin.model import design
+from excavator_pin.model.loader import default_model_path
 
 
 @pytest.mark.parametrize("stem", sorted(design.DESIGNS))

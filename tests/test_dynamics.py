@@ -11,8 +11,8 @@ import pytest
 from user_models import ROLES, VARIED, flipped_urdf
 
 import excavator_pin as ep
-from excavator_pin.design import write_urdf
-from excavator_pin.dynamics import CYCLE_COLUMNS, cycle_table
+from excavator_pin.model.design import write_urdf
+from excavator_pin.cycle.dynamics import CYCLE_COLUMNS, cycle_table
 
 #: cycle.csv columns as the issue writes them (J = swing, boom, arm, bucket)
 ISSUE_COLUMNS = (
@@ -113,7 +113,7 @@ def test_fast_path_equals_pinocchio_user_model(flipped, task):
 def test_fast_path_equals_pinocchio_varied_bucket_digging(varied, task):
     t = task.replace(dig=replace(task.dig, kinematics="bucket", cutting_angle=None, depth=0.4,
                                  radius=7.5, end_cutting_angle=2.8),
-                     phases={**task.phases, "digging": {"bucket": ep.task.Phase(0.0, 0.31)}},
+                     phases={**task.phases, "digging": {"bucket": ep.cycle.task.Phase(0.0, 0.31)}},
                      soil=replace(task.soil, normal_ratio=0.3, moment_arm=0.5))
     r = ep.simulate(varied, t)
     assert np.abs(r.Mw).max() > 0 and r.h.max() > 0
@@ -254,7 +254,7 @@ def test_dataframe_has_exactly_the_contract_columns(result):
 def test_simulate_takes_a_task_file_path_and_rejects_other_types():
     import excavator_pin as ep
     from excavator_pin.errors import TaskError
-    from excavator_pin.task import default_task_path
+    from excavator_pin.cycle.task import default_task_path
 
     exc = ep.load()
     by_path = ep.simulate(exc, default_task_path())

@@ -11,12 +11,12 @@ import pytest
 from conftest import DEFAULT_URDF, MODELS, USER_ROLES
 
 import excavator_pin
-from excavator_pin import design
+from excavator_pin.model import design
 from excavator_pin.errors import HydraulicsError
-from excavator_pin.hydraulics import (CYLINDER_ROLES, drive_states, hydraulics_from_mapping,
+from excavator_pin.drives.hydraulics import (CYLINDER_ROLES, drive_states, hydraulics_from_mapping,
                                       load_hydraulics, sidecar_path, tomllib)
-from excavator_pin.linkage import DirectCylinder, FourBarCylinder
-from excavator_pin.model import JOINT_ROLES, default_model_path
+from excavator_pin.drives.linkage import DirectCylinder, FourBarCylinder
+from excavator_pin.model.loader import JOINT_ROLES, default_model_path
 
 SIDECAR = MODELS / "excavator_16t.hydraulics.toml"
 

@@ -10,8 +10,8 @@ import pytest
 from user_models import ROLES, VARIED, flipped_urdf
 
 import excavator_pin as ep
-from excavator_pin import kinematics as kin
-from excavator_pin.design import DEFAULT_DESIGN, write_urdf
+from excavator_pin.model import kinematics as kin
+from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
 
 
 @pytest.fixture(scope="module")

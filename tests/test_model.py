@@ -15,7 +15,7 @@ from conftest import DEFAULT_URDF, MODELS, USER_ROLES, make_user_urdf
 
 import excavator_pin
 from excavator_pin import ExcavatorModelError
-from excavator_pin.design import DEFAULT_DESIGN, combine
+from excavator_pin.model.design import DEFAULT_DESIGN, combine
 from excavator_pin.errors import ExcavatorModelWarning
 
 REQUIRED_FRAMES = ("bucket_tip", "bucket_payload", "boom_cyl_base", "boom_cyl_rod",

@@ -10,9 +10,9 @@ import pytest
 from user_models import VARIED
 
 import excavator_pin as ep
-from excavator_pin import kinematics as kin
-from excavator_pin.design import DEFAULT_DESIGN, write_urdf
-from excavator_pin.soil import Soil, bucket_width, resistance
+from excavator_pin.model import kinematics as kin
+from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
+from excavator_pin.cycle.soil import Soil, bucket_width, resistance
 
 
 @pytest.fixture(scope="module")

@@ -8,12 +8,12 @@ import pytest
 from conftest import DEFAULT_URDF, make_massless_beyond
 
 import excavator_pin
-from excavator_pin.hydraulics import load_hydraulics
-from excavator_pin import kinematics as kin
-from excavator_pin.digging_force import linear_limit
-from excavator_pin.stability import (TIPPING_LINES, Footprint, centre_of_pressure,
+from excavator_pin.drives.hydraulics import load_hydraulics
+from excavator_pin.model import kinematics as kin
+from excavator_pin.drives.iso6015 import linear_limit
+from excavator_pin.drives.stability import (TIPPING_LINES, Footprint, centre_of_pressure,
                                      segment_centres, segment_masses, stability, support_moments)
-from excavator_pin.statics import point_force_moments, static_moments
+from excavator_pin.workspace.statics import point_force_moments, static_moments
 
 
 @pytest.fixture(scope="module")

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import excavator_pin as ep
-from excavator_pin import kinematics as kin
-from excavator_pin import task as tk
-from excavator_pin.profiles import progress
+from excavator_pin.model import kinematics as kin
+from excavator_pin.cycle import task as tk
+from excavator_pin.cycle.profiles import progress
 
 if sys.version_info >= (3, 11):
     import tomllib

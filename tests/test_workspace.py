@@ -11,9 +11,9 @@ from matplotlib.path import Path as PolyPath
 
 import excavator_pin as ep
 from excavator_pin.errors import GridError
-from excavator_pin.loads import DiggingForce, WorldWrench
-from excavator_pin.statics import static_moments_loop
-from excavator_pin.workspace import Grid, sweep
+from excavator_pin.workspace.loads import DiggingForce, WorldWrench
+from excavator_pin.workspace.statics import static_moments_loop
+from excavator_pin.workspace.sweep import Grid, sweep
 
 RTOL = 1e-9
 
@@ -285,7 +285,7 @@ def test_save_writes_the_contracted_files(tmp_path, loaded):
 
 
 def test_heat_maps_are_written(tmp_path, loaded):
-    from excavator_pin.workspace_plots import moment_map_figure, save_moment_maps
+    from excavator_pin.workspace.figures import moment_map_figure, save_moment_maps
 
     paths = save_moment_maps(loaded, tmp_path, dpi=60)
     assert [p.name for p in paths] == ["boom_moment.png", "arm_moment.png", "bucket_moment.png",

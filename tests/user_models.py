@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from excavator_pin.design import DEFAULT_DESIGN, urdf_string
+from excavator_pin.model.design import DEFAULT_DESIGN, urdf_string
 
 #: a design with other lengths, pivot and limits than the default
 VARIED = DEFAULT_DESIGN.replace(name="varied", boom_length=5.6, arm_length=2.4,

@@ -20,7 +20,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from ..errors import ExcavatorPinError
-from ..model import DEFAULT_ROLES, Excavator, load
+from ..model.loader import DEFAULT_ROLES, Excavator, load
 
 COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare")
 

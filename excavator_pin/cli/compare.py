@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..model import DEFAULT_ROLES, load
+from ..model.loader import DEFAULT_ROLES, load
 from . import CliError, check_out, output_dir, parse_roles
 
 _SELECTED = re.compile(r"^([^=:]+):(.*)$")

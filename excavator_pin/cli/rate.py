@@ -12,14 +12,14 @@ import math
 
 import numpy as np
 
-from .. import kinematics as kin
-from ..brochure import (cylinder_figure, digging_force_figure, digging_force_map_figure,
+from ..model import kinematics as kin
+from ..drives.figures import (cylinder_figure, digging_force_figure, digging_force_map_figure,
                         lift_chart_figure, lift_map_figure)
-from ..digging_force import iso6015
-from ..hydraulics import load_hydraulics
-from ..lift_capacity import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
-from ..model import JOINT_ROLES
-from ..stability import segment_masses
+from ..drives.iso6015 import iso6015
+from ..drives.hydraulics import load_hydraulics
+from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
+from ..model.loader import JOINT_ROLES
+from ..drives.stability import segment_masses
 from . import CliError, add_model_args, check_out, load_model, output_dir
 
 

@@ -10,14 +10,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..dynamics import CycleResult, cycle_table, simulate
-from ..kinematics import envelope
-from ..model import Excavator
-from ..task import compare_characters, load_task
+from ..cycle.dynamics import CycleResult, cycle_table, simulate
+from ..model.kinematics import envelope
+from ..model.loader import Excavator
+from ..cycle.task import compare_characters, load_task
 from . import add_model_args, check_out, load_model, output_dir
 
 if TYPE_CHECKING:
-    from ..drive_reports import CycleDrives
+    from ..drives.cycle_drives import CycleDrives
 
 OUTPUTS = ("cycle.csv", "summary.json", "figures")
 
@@ -40,10 +40,10 @@ def extra_columns(exc: Excavator, result: CycleResult,
 
     The place for other modules' per-sample outputs (e.g. cylinder forces, pressures, flows,
     stability margin): add them here, in the order they should appear. ``drives`` is the
-    :class:`~excavator_pin.drive_reports.CycleDrives` computed once in :func:`run` (None
+    :class:`~excavator_pin.drives.cycle_drives.CycleDrives` computed once in :func:`run` (None
     without a hydraulic sidecar).
     """
-    from ..drive_reports import drive_columns
+    from ..drives.cycle_drives import drive_columns
 
     return drive_columns(drives)
 
@@ -51,7 +51,7 @@ def extra_columns(exc: Excavator, result: CycleResult,
 def extra_summary(exc: Excavator, result: CycleResult,
                   drives: CycleDrives | None) -> dict:
     """Keys appended to summary.json after the cycle's own (see :func:`extra_columns`)."""
-    from ..drive_reports import drive_summary
+    from ..drives.cycle_drives import drive_summary
 
     return drive_summary(exc, drives)
 
@@ -75,8 +75,8 @@ def run(args) -> int:
     result = simulate(exc, task)
     env = envelope(exc, task.dig.swing)
     characters = compare_characters(exc, task)
-    from ..drive_reports import cycle_drives, save_cycle_drive_figures
-    from ..plots import save_cycle_figures
+    from ..drives.cycle_drives import cycle_drives, save_cycle_drive_figures
+    from ..cycle.figures import save_cycle_figures
 
     drives = cycle_drives(exc, result)  # once, for the columns, the summary and the figures
     with output_dir(args.out, OUTPUTS) as tmp:

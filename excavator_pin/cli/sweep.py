@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from ..loads import DIGGING_JOINTS, DiggingForce, WorldWrench
-from ..workspace import DEFAULT_RESOLUTION, sweep
+from ..workspace.loads import DIGGING_JOINTS, DiggingForce, WorldWrench
+from ..workspace.sweep import DEFAULT_RESOLUTION, sweep
 from . import CliError, add_model_args, check_out, load_model, output_dir
 
 OUTPUTS = ("workspace.npz", "summary.json", "maps.npz", "stability_map.npz", "figures")
@@ -113,8 +113,8 @@ def run(args) -> int:
     exc = load_model(args)
     result = sweep(exc, resolution=resolution, poses=poses, swing=swing, payload=payload,
                    tip_load=tip_load, keep_poses=not args.no_poses)
-    from ..drive_reports import add_sweep_stability
-    from ..workspace_plots import save_moment_maps
+    from ..drives.stability_map import add_sweep_stability
+    from ..workspace.figures import save_moment_maps
 
     with output_dir(args.out, OUTPUTS) as tmp:
         result.save(tmp, poses=not args.no_poses)

@@ -8,7 +8,7 @@ import threading
 from pathlib import Path
 
 from ..errors import ViewerError
-from ..viewer import COLOUR_BY, Viewer
+from ..viewer.scene import COLOUR_BY, Viewer
 from . import CliError, add_model_args, load_model
 
 
@@ -33,8 +33,8 @@ def register(sub) -> None:
 
 
 def _animated(viewer: Viewer, exc, args) -> None:
-    from ..dynamics import simulate
-    from ..task import load_task
+    from ..cycle.dynamics import simulate
+    from ..cycle.task import load_task
 
     result = simulate(exc, load_task(args.task))
     viewer.animate(result, fps=args.fps, colour_by=args.colour_by)

@@ -7,7 +7,7 @@ With the chain at rest (dq = ddq = 0) the driving moment of joint i is
 over every gravity force m_k·g (segments and payload) and external force on the subtree beyond
 joint i; in Pinocchio's words τ = g(q) − Jᵀ f_ext, ``pin.computeStaticTorque``.
 
-Loads (:mod:`excavator_pin.loads`). The payload is a point mass [kg] at the ``payload`` frame:
+Loads (:mod:`excavator_pin.workspace.loads`). The payload is a point mass [kg] at the ``payload`` frame:
 its weight is an external force there. The tip load is the soil's wrench on the bucket at the
 ``tip`` frame (the paper's W and M_w), either a fixed world-frame wrench (``WorldWrench``) or a
 digging force of a given magnitude (``DiggingForce``) that opposes the tip's motion when one
@@ -38,9 +38,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import GridError
+from ..errors import GridError
 from .loads import DiggingForce, TipLoad, WorldWrench, check_payload, check_tip_load
-from .model import JOINT_ROLES, Excavator
+from ..model.loader import JOINT_ROLES, Excavator
 
 __all__ = ["StaticMoments", "fast_path_unsupported", "point_force_moments", "static_moments",
            "static_moments_loop"]
@@ -487,7 +487,7 @@ def point_force_moments(excavator: Excavator, angles, points, forces,
     gives −F and −r × F about the world origin. Loads add: gravity from :func:`static_moments`
     plus these (e.g. a load hanging at the bucket pivot, on the arm, for a lift chart).
     """
-    from . import kinematics as kin
+    from ..model import kinematics as kin
 
     a = _angles(excavator, angles)
     if body not in JOINT_ROLES:

@@ -20,8 +20,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .dynamics import CycleResult
-from .kinematics import Envelope
-from .model import JOINT_ROLES
+from ..model.kinematics import Envelope
+from ..model.loader import JOINT_ROLES
 from .task import Trajectory
 
 __all__ = ["OPERATION_COLOURS", "characters_figure", "mark_operations", "moments_figure",
@@ -149,7 +149,7 @@ def speeds_figure(result: CycleResult) -> Figure:
 
 def characters_figure(trajectories: Mapping[str, Trajectory]) -> Figure:
     """Figure 2b compared: the angular speeds of one task under several speed characters
-    (:func:`excavator_pin.task.compare_characters`)."""
+    (:func:`excavator_pin.cycle.task.compare_characters`)."""
     fig = Figure(figsize=(9.0, 7.5), layout="constrained")
     first = next(iter(trajectories.values()))
     axes = _time_axes(fig, 4, first.operations,

@@ -33,8 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .errors import UnreachableError
-from .model import Excavator
+from ..errors import UnreachableError
+from .loader import Excavator
 
 __all__ = ["Envelope", "envelope", "inverse", "outer_coordinates", "tip_position"]
 

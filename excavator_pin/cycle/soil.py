@@ -36,8 +36,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from .errors import SoilError
-from .model import Excavator
+from ..errors import SoilError
+from ..model.loader import Excavator
 
 __all__ = ["KEYS", "RATING_DENSITY", "Resistance", "Soil", "bucket_width", "resistance"]
 

@@ -3,7 +3,7 @@
 The payload is a point mass [kg] at the ``payload`` frame. The tip load is the soil's wrench on
 the bucket at the ``tip`` frame (the paper's W and M_w): a fixed world-frame wrench
 (:class:`WorldWrench`) or a digging force of given magnitude along the tip's motion
-(:class:`DiggingForce`, its direction defined in :mod:`excavator_pin.statics`). Bad values
+(:class:`DiggingForce`, its direction defined in :mod:`excavator_pin.workspace.statics`). Bad values
 raise :class:`~excavator_pin.errors.GridError` naming the value.
 """
 
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import GridError
+from ..errors import GridError
 
 __all__ = ["DIGGING_JOINTS", "DiggingForce", "TipLoad", "WorldWrench", "check_payload",
            "check_tip_load"]

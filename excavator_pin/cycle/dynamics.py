@@ -32,10 +32,10 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
-from ._repr import compact_repr
-from . import kinematics as kin
-from .errors import TaskError
-from .model import JOINT_ROLES, Excavator
+from .._repr import compact_repr
+from ..model import kinematics as kin
+from ..errors import TaskError
+from ..model.loader import JOINT_ROLES, Excavator
 from .soil import Resistance, bucket_width, resistance
 from .task import Task, Trajectory, load_task, trajectory
 

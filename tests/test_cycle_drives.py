@@ -14,15 +14,16 @@ from conftest import DEFAULT_URDF
 
 import excavator_pin
 from excavator_pin.cli import main
-from excavator_pin.drive_reports import (add_sweep_stability, cycle_columns, cycle_drives,
-                                         cycle_summary, drive_columns, stability_map)
-from excavator_pin.dynamics import CYCLE_COLUMNS
+from excavator_pin.drives.cycle_drives import (cycle_columns, cycle_drives, cycle_summary,
+                                               drive_columns)
+from excavator_pin.drives.stability_map import add_sweep_stability, stability_map
+from excavator_pin.cycle.dynamics import CYCLE_COLUMNS
 from excavator_pin.errors import GridError
-from excavator_pin.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
-from excavator_pin.model import JOINT_ROLES
-from excavator_pin.stability import stability
-from excavator_pin.task import load_task
-from excavator_pin.workspace import sweep
+from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
+from excavator_pin.model.loader import JOINT_ROLES
+from excavator_pin.drives.stability import stability
+from excavator_pin.cycle.task import load_task
+from excavator_pin.workspace.sweep import sweep
 
 DRIVE_COLUMNS = [f"{k}_cyl_{j}" for j in CYLINDER_ROLES for k in ("F", "p", "Q")]
 

@@ -29,13 +29,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ._repr import compact_repr
-from .errors import GridError
+from .._repr import compact_repr
+from ..errors import GridError
 from .grid import Grid, check_count
-from .kinematics import Envelope
-from .kinematics import envelope as working_range
+from ..model.kinematics import Envelope
+from ..model.kinematics import envelope as working_range
 from .loads import DiggingForce, TipLoad, WorldWrench, check_payload
-from .model import JOINT_ROLES, Excavator
+from ..model.loader import JOINT_ROLES, Excavator
 from .statics import (
     Chain,
     PinocchioPath,
@@ -44,7 +44,7 @@ from .statics import (
     fast_path_unsupported,
     finish,
 )
-from .workspace_maps import MapAccumulator, MomentMaps
+from .maps import MapAccumulator, MomentMaps
 
 __all__ = ["DEFAULT_CELL", "DEFAULT_RESOLUTION", "Extremes", "Grid", "MomentMaps",
            "WorkspaceResult", "sweep"]           # Grid and MomentMaps re-exported
@@ -125,7 +125,7 @@ class WorkspaceResult:
     reach (largest tip radius, largest tip height, largest digging depth = −lowest tip
     height, largest radius with the tip at ground level ±cell/2 [m]).
     maps: :class:`MomentMaps` over the tip plane; envelope: the working-range envelope at
-    the first swing angle (:func:`excavator_pin.kinematics.envelope`: polygon and ISO 7135
+    the first swing angle (:func:`excavator_pin.model.kinematics.envelope`: polygon and ISO 7135
     figures, for the joint limits).
     Per pose, only with keep_poses (else None): q [N×4, rad], tip [N×3, m], M_static [N×4,
     N·m], power [N×4, W], support [N×6].
@@ -226,7 +226,7 @@ class WorkspaceResult:
                                   "about the world origin (Pinocchio's base components of tau)",
             "reach": per(self.reach, "m"),
             "maps": m.describe(),
-            "envelope": {"source": "excavator_pin.kinematics.envelope: the tip's working range "
+            "envelope": {"source": "excavator_pin.model.kinematics.envelope: the tip's working range "
                                    "for the joint limits, in the digging plane",
                          "swing_rad": self.envelope.swing, **self.envelope.to_dict(),
                          "radius_m": self.envelope.radius.tolist(),
@@ -420,7 +420,7 @@ def sweep(excavator: Excavator, grid: Grid | None = None, *,
     boom, arm, bucket; default :data:`DEFAULT_RESOLUTION`), or a total budget of ``poses``;
     at the ``swing`` angles [rad], over ``ranges`` {joint: (lower, upper) [rad]} (default the
     joint limits). Loads: ``payload`` [kg] at the payload frame, ``tip_load`` a
-    :class:`~excavator_pin.statics.WorldWrench` or :class:`~excavator_pin.statics.DiggingForce`.
+    :class:`~excavator_pin.workspace.statics.WorldWrench` or :class:`~excavator_pin.workspace.statics.DiggingForce`.
     ``speeds`` [rad/s] the nominal joint speeds of the power (default the URDF's velocity
     limits). ``cell`` [m] the maps' cell size. ``keep_poses`` keeps the per-pose arrays
     (N × 21 floats: turn it off for huge sweeps). ``method``: "auto", "fast" or "pinocchio"

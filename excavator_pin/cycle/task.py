@@ -23,7 +23,7 @@ Times, as in the paper, refer to the total cycle time T (given, or derived from 
 productivity): every operation has a start and an end, and every segment that moves in an
 operation has a phase (start, end) inside it with the fractions of the phase it spends
 accelerating and decelerating, which set the character of its angular speed
-(:mod:`excavator_pin.profiles`). Phase times are rounded to the sample grid (1/rate).
+(:mod:`excavator_pin.cycle.profiles`). Phase times are rounded to the sample grid (1/rate).
 Task files are TOML (:func:`load_task`); ``tasks/default_cycle.toml`` documents every key.
 """
 
@@ -38,10 +38,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ._repr import compact_repr
-from . import kinematics as kin
-from .errors import SoilError, TaskError, UnreachableError
-from .model import JOINT_ROLES, Excavator
+from .._repr import compact_repr
+from ..model import kinematics as kin
+from ..errors import SoilError, TaskError, UnreachableError
+from ..model.loader import JOINT_ROLES, Excavator
 from .profiles import PROFILES, progress
 from .soil import Soil
 

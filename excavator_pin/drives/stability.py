@@ -25,9 +25,9 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
-from .errors import ExcavatorPinError
-from . import kinematics as kin
-from .model import Excavator
+from ..errors import ExcavatorPinError
+from ..model import kinematics as kin
+from ..model.loader import Excavator
 
 __all__ = ["TIPPING_LINES", "Footprint", "StabilityResult", "centre_of_pressure",
            "segment_masses", "segment_centres", "stability", "stability_margin",

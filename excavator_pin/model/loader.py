@@ -23,7 +23,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 
-from .errors import ExcavatorModelError, ExcavatorModelWarning
+from ..errors import ExcavatorModelError, ExcavatorModelWarning
 
 __all__ = ["DEFAULT_ROLES", "Excavator", "JOINT_ROLES", "Segment", "default_model_path", "load"]
 

@@ -4,7 +4,7 @@ Designer's charts on the tip-position plane (radius from the swing axis × heigh
 ground, metres, true scale): the colour of a cell is the largest |M| [kN·m] over every pose that
 puts the bucket tip there, with iso-moment lines, the working-range envelope, the ground line,
 the swing axis and the pose of the largest moment marked. The figures only draw a
-:class:`~excavator_pin.workspace.WorkspaceResult`; they compute no physics.
+:class:`~excavator_pin.workspace.sweep.WorkspaceResult`; they compute no physics.
 """
 
 from __future__ import annotations
@@ -139,7 +139,7 @@ def _size(maps, panels: int) -> tuple[float, float]:
 def moment_map_figure(result, joint: str) -> Figure:
     """One joint's map of the largest |static driving moment| over the tip plane."""
     if joint not in result.joints:
-        from .errors import GridError
+        from ..errors import GridError
 
         raise GridError(f"joint {joint!r} is not one of {', '.join(result.joints)}")
     fig = Figure(figsize=_size(result.maps, 1), layout="constrained")

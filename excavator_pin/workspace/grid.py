@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import GridError
-from .model import JOINT_ROLES, Excavator
+from ..errors import GridError
+from ..model.loader import JOINT_ROLES, Excavator
 
 __all__ = ["Grid", "PITCH_ROLES", "check_count"]
 

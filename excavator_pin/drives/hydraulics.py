@@ -4,7 +4,7 @@ The paper computes the joints' driving moments so that the driving mechanisms ca
 this module turns a moment M [N·m] and a rate dθ/dt [rad/s] into what the mechanisms see.
 
 Cylinders (boom, arm, bucket): length L and lever dL/dθ from the mounting frames of the URDF
-(:mod:`excavator_pin.linkage`); by virtual work, M·dθ = n·F·dL, so the force of one of the
+(:mod:`excavator_pin.drives.linkage`); by virtual work, M·dθ = n·F·dL, so the force of one of the
 ``n`` cylinders of a group is ``F = M / (n·dL/dθ)`` [N] (positive = pushing). The working side
 is the head side when F ≥ 0 and the rod side when F < 0; its pressure is
 ``p = F / A_head`` or ``−F / A_rod`` [Pa]. The flow the group takes is
@@ -37,9 +37,9 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 
-from .errors import HydraulicsError
+from ..errors import HydraulicsError
 from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
-from .model import JOINT_ROLES, Excavator
+from ..model.loader import JOINT_ROLES, Excavator
 from .stability import Footprint
 
 try:  # Python >= 3.11

@@ -24,14 +24,14 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ._repr import compact_repr
-from .errors import ExcavatorModelError, GridError
-from . import kinematics as kin
-from .digging_force import linear_limit
+from .._repr import compact_repr
+from ..errors import ExcavatorModelError, GridError
+from ..model import kinematics as kin
+from .iso6015 import linear_limit
 from .hydraulics import Hydraulics
-from .model import JOINT_ROLES, Excavator
+from ..model.loader import JOINT_ROLES, Excavator
 from .stability import segment_centres, segment_masses, support_moments
-from .statics import point_force_moments, static_moments
+from ..workspace.statics import point_force_moments, static_moments
 
 __all__ = ["DEFAULT_HEIGHTS", "DEFAULT_RADII", "DIRECTIONS", "LiftCapacity",
            "TIPPING_FACTOR", "HYDRAULIC_FACTOR", "lift_capacity", "load_point_pose"]

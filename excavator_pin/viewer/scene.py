@@ -1,9 +1,9 @@
 """The excavator in a browser: meshcat scenes, cycle animations, self-contained HTML.
 
-:class:`Viewer` shows an :class:`~excavator_pin.model.Excavator` through Pinocchio's
+:class:`Viewer` shows an :class:`~excavator_pin.model.loader.Excavator` through Pinocchio's
 ``MeshcatVisualizer`` in a meshcat server of its own, seen from the side (x to the right, z up)
 so the whole machine is in the picture. :meth:`Viewer.show` draws a pose;
-:meth:`Viewer.animate` turns a :class:`~excavator_pin.dynamics.CycleResult` into a meshcat
+:meth:`Viewer.animate` turns a :class:`~excavator_pin.cycle.dynamics.CycleResult` into a meshcat
 animation the user can play and scrub (the "Animations" panel of the page's controls), with the
 bucket-tip path, the digging resistance W as an arrow whose length follows |W|, the soil in the
 bucket as a sphere whose volume follows the payload mass, the working-range envelope in the
@@ -59,13 +59,13 @@ import umsgpack
 import zmq
 from meshcat.visualizer import ViewerWindow
 
-from . import kinematics
-from .errors import ExcavatorPinError, ViewerError
-from .kinematics import Envelope
-from .model import Excavator
+from ..model import kinematics
+from ..errors import ExcavatorPinError, ViewerError
+from ..model.kinematics import Envelope
+from ..model.loader import Excavator
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .dynamics import CycleResult
+    from ..cycle.dynamics import CycleResult
 
 __all__ = ["COLOUR_BY", "Viewer", "export_html"]
 
@@ -480,8 +480,8 @@ class Viewer:
         ``m_payload`` (the largest about fills the bucket). ``envelope``: the working-range
         boundary, drawn in the digging plane (the swing angle where |W| peaks; the first
         sample's if W is zero throughout): True computes it
-        (:func:`~excavator_pin.kinematics.envelope`), False leaves it out, or give an
-        :class:`~excavator_pin.kinematics.Envelope` or (M, 2) points (radius from the swing axis
+        (:func:`~excavator_pin.model.kinematics.envelope`), False leaves it out, or give an
+        :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the swing axis
         [m], height above ground [m]). ``colour_by``, one of :data:`COLOUR_BY`, colours each
         moving segment by |value| / peak |value| of its joint (swing → upper structure, boom,
         arm, bucket), pale yellow at 0 to dark red at the peak. The camera is set to frame the
@@ -588,7 +588,7 @@ class Viewer:
 
     def draw_envelope(self, envelope: Envelope | np.ndarray, swing: float = 0.0) -> np.ndarray:
         """Draw a working-range boundary in the vertical plane at swing angle ``swing`` [rad]
-        about the world z axis (the swing axis): an :class:`~excavator_pin.kinematics.Envelope`
+        about the world z axis (the swing axis): an :class:`~excavator_pin.model.kinematics.Envelope`
         or (M, 2) points (radius from the swing axis [m], height above ground [m]). Returns the
         line's world points (M, 3) [m]."""
         if isinstance(envelope, Envelope):

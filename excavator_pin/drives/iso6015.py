@@ -29,13 +29,13 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ._repr import compact_repr
-from .errors import HydraulicsError
+from .._repr import compact_repr
+from ..errors import HydraulicsError
 from .hydraulics import CYLINDER_ROLES, Hydraulics
-from . import kinematics as kin
-from .model import JOINT_ROLES, Excavator
+from ..model import kinematics as kin
+from ..model.loader import JOINT_ROLES, Excavator
 from .stability import support_moments
-from .statics import point_force_moments, static_moments
+from ..workspace.statics import point_force_moments, static_moments
 
 __all__ = ["ToolForce", "iso6015", "linear_limit", "max_radius_bucket_angle"]
 

@@ -12,10 +12,10 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from .digging_force import ToolForce
+from .iso6015 import ToolForce
 from .hydraulics import CYLINDER_ROLES, DriveStates, Hydraulics
-from .lift_capacity import DIRECTIONS, LiftCapacity
-from .model import JOINT_ROLES
+from .iso10567 import DIRECTIONS, LiftCapacity
+from ..model.loader import JOINT_ROLES
 from .stability import TIPPING_LINES, Footprint, StabilityResult
 
 __all__ = ["cycle_drives_figure", "cylinder_figure", "digging_force_figure",
@@ -333,7 +333,7 @@ def stability_map_figure(radius: np.ndarray, height: np.ndarray, margin: np.ndar
     ground, as on the moment maps."""
     from matplotlib.colors import Normalize, TwoSlopeNorm
 
-    from .workspace_plots import draw_working_range
+    from ..workspace.figures import draw_working_range
 
     fig = Figure(figsize=(8, 6.8), layout="constrained")
     ax = fig.add_subplot()

@@ -1,0 +1,111 @@
+"""The static stability margin of every pose of a sweep, mapped over the tip plane.
+
+Over a sweep (:class:`~excavator_pin.workspace.sweep.WorkspaceResult` with its per-pose arrays): the
+margin of each pose and the least margin per tip cell; ``add_sweep_stability`` writes them next
+to the sweep's outputs.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import GridError
+from ..model import Excavator
+from ..workspace.statics import Chain, frames
+from .cycle_drives import sidecar_hydraulics
+from .stability import stability_margin
+
+__all__ = ["StabilityMap", "add_sweep_stability", "stability_map"]
+
+
+@dataclass(frozen=True)
+class StabilityMap:
+    """Least static stability margin [m] per tip cell (nh, nr) over every pose swept (NaN
+    where no pose reaches); ``radius``, ``height`` the cell centres [m]; ``margin`` (N,) per
+    pose; ``min_index`` the pose of the least margin."""
+
+    radius: np.ndarray
+    height: np.ndarray
+    cell_margin: np.ndarray
+    margin: np.ndarray
+    min_index: int
+
+    def summary(self, result) -> dict:
+        i = self.min_index
+        return {"stability_margin_min_m": float(self.margin[i]),
+                "pose_rad": dict(zip(("swing", "boom", "arm", "bucket"),
+                                     map(float, result.q[i]), strict=True)),
+                "tip_m": dict(zip("xyz", map(float, result.tip[i]), strict=True)),
+                "poses_tipping": int((self.margin < 0).sum())}
+
+
+def stability_map(exc: Excavator, footprint, result, cell: float = 0.25,
+                  chunk: int = 1 << 18) -> StabilityMap:
+    """Stability margin of every pose of a sweep (kept per-pose arrays) and its map over the
+    tip plane (signed tip radius from the swing axis × tip height, square cells [m])."""
+    if result.q is None or result.support is None:
+        raise GridError("the stability map needs the sweep's per-pose arrays: run "
+                        "sweep(..., keep_poses=True) (the CLI without --no-poses)")
+    if not cell > 0:
+        raise GridError(f"stability map cell = {cell!r} m must be > 0")
+    # the margin alone, chunk by chunk: stability()'s per-body split would hold ~1 kB per pose
+    # (5 GB for a 9-swing-angle sweep at the default resolution) and is not needed here
+    sup = result.support
+    margin = np.empty(len(sup))
+    for i in range(0, len(sup), chunk):
+        margin[i:i + chunk] = stability_margin(footprint, sup[i:i + chunk, :3],
+                                               sup[i:i + chunk, 3:])
+    tip = result.tip
+    # forward = the world x axis turned by the swing joint, as the sweep's own radius (the
+    # model's swing axis may point down: then a positive angle turns clockwise)
+    q = np.asarray(result.q, dtype=float)
+    fwd = frames(Chain(exc), q[:, 0], q[:, 1], q[:, 2])[3][:, :2]
+    radius = np.hypot(tip[:, 0], tip[:, 1]) * np.where(
+        np.einsum("nd,nd->n", tip[:, :2], fwd) < 0, -1.0, 1.0)
+    c0, r0 = np.floor(radius.min() / cell), np.floor(tip[:, 2].min() / cell)
+    col = (np.floor(radius / cell) - c0).astype(np.int64)
+    row = (np.floor(tip[:, 2] / cell) - r0).astype(np.int64)
+    nr, nh = col.max() + 1, row.max() + 1
+    ok = np.isfinite(margin)
+    flat = np.full(nh * nr, np.inf)
+    np.minimum.at(flat, row[ok] * nr + col[ok], margin[ok])
+    grid = np.where(np.isfinite(flat), flat, np.nan).reshape(nh, nr)
+    return StabilityMap(radius=(c0 + np.arange(nr) + 0.5) * cell,
+                        height=(r0 + np.arange(nh) + 0.5) * cell, cell_margin=grid,
+                        margin=margin, min_index=int(np.nanargmin(margin)))
+
+
+def add_sweep_stability(exc: Excavator, result, folder: str | Path) -> StabilityMap | None:
+    """For the sweep CLI: figures/stability_margin.png, stability_map.npz and a ``stability``
+    key in summary.json (nothing without a sidecar or without per-pose arrays)."""
+    from .figures import stability_map_figure
+
+    folder = Path(folder)
+    hyd = sidecar_hydraulics(exc)
+    summary_path = folder / "summary.json"
+    note = None
+    if hyd is None:
+        note = "no hydraulic sidecar (footprint): no stability map"
+    elif result.q is None:
+        note = "no per-pose arrays (--no-poses): no stability map"
+    smap = None
+    if note is None:
+        smap = stability_map(exc, hyd.footprint, result)
+        figs = folder / "figures"
+        figs.mkdir(parents=True, exist_ok=True)
+        title = (f"{exc.model.name}, payload {result.payload:,.0f} kg, "
+                 f"{len(result.grid.swing)} swing angle(s)")
+        stability_map_figure(smap.radius, smap.height, smap.cell_margin, title,
+                             result.envelope).savefig(figs / "stability_margin.png", dpi=120)
+        np.savez_compressed(folder / "stability_map.npz", radius_m=smap.radius,
+                            height_m=smap.height, margin_min_m=smap.cell_margin,
+                            margin_m=smap.margin)
+    if summary_path.is_file():
+        summary = json.loads(summary_path.read_text())
+        summary["stability"] = smap.summary(result) if smap is not None else {"note": note}
+        summary_path.write_text(json.dumps(summary, indent=2) + "\n")
+    return smap

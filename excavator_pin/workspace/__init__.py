@@ -1,0 +1,17 @@
+"""The space-static simulation: the driving moments over the whole working area.
+
+:mod:`.grid` (the joint-space grid of poses), :mod:`.loads` (payload, digging force, world
+wrench at the tip), :mod:`.statics` (static moments: the vectorised recursion and Pinocchio's
+own path, selectable), :mod:`.sweep` (``sweep`` over millions of poses →
+:class:`~.sweep.WorkspaceResult`), :mod:`.maps` (streaming moment maps over the tip plane) and
+:mod:`.figures` (the heat maps).
+
+May import: :mod:`excavator_pin.model`. Never the cycle, the drives or the views.
+"""
+
+from .grid import Grid
+from .loads import DiggingForce, WorldWrench
+from .statics import static_moments
+from .sweep import WorkspaceResult, sweep
+
+__all__ = ["DiggingForce", "Grid", "WorkspaceResult", "WorldWrench", "static_moments", "sweep"]
