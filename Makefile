@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: demo test install install-test clean
+.PHONY: demo test lint docs install install-test clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -27,8 +27,17 @@ demo: install
 	@echo "space-static: $(OUT)/sweep/summary.json, $(OUT)/sweep/workspace.npz, $(OUT)/sweep/figures/*.png"
 	@echo "ratings: $(OUT)/rate/summary.json, $(OUT)/rate/lift_capacity.csv, $(OUT)/rate/figures/*.png"
 
-test: install-test
+lint: install-test
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+# the documentation site (MkDocs Material + mkdocstrings); --strict: a broken link or a missing
+# name in the API reference fails the build
+docs: install-test
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
+
+test: lint docs
 	$(PY) -m pytest
 
 clean:
-	rm -rf $(VENV) $(OUT) *.egg-info
+	rm -rf $(VENV) $(OUT) site *.egg-info

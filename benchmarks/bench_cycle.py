@@ -66,16 +66,20 @@ def main(repeat: int = 7) -> None:
         timings["trajectory"].append(best(lambda: ep.trajectory(exc, task), 1))
         timings["dynamics"].append(best(lambda: simulate_trajectory(exc, result.trajectory), 1))
     b = {k: min(v) for k, v in timings.items()}
-    print(f"cycle: {task.cycle_seconds:g} s at {task.rate:g} Hz = {n} samples, resistance "
-          f"peak {result.summary.cut['peak_resistance_N'] / 1e3:.1f} kN, payload up to "
-          f"{result.m_payload.max():.0f} kg; best of {repeat}, interleaved")
+    print(
+        f"cycle: {task.cycle_seconds:g} s at {task.rate:g} Hz = {n} samples, resistance "
+        f"peak {result.summary.cut['peak_resistance_N'] / 1e3:.1f} kN, payload up to "
+        f"{result.m_payload.max():.0f} kg; best of {repeat}, interleaved"
+    )
     print(f"{'':34s}{'time [ms]':>10s}{'per sample [µs]':>17s}{'× bare loop':>13s}")
-    rows = [("simulate() (everything)", b["simulate"]),
-            ("  of which trajectory planning", b["trajectory"]),
-            ("  of which dynamics + summary", b["dynamics"]),
-            ("bare loop of pin.rnea", b["loop"]),
-            (f"pin.rneaInParallel ({threads} threads)", b["parallel"]),
-            ("simulate(), first call (+ envelope)", cold)]
+    rows = [
+        ("simulate() (everything)", b["simulate"]),
+        ("  of which trajectory planning", b["trajectory"]),
+        ("  of which dynamics + summary", b["dynamics"]),
+        ("bare loop of pin.rnea", b["loop"]),
+        (f"pin.rneaInParallel ({threads} threads)", b["parallel"]),
+        ("simulate(), first call (+ envelope)", cold),
+    ]
     for name, sec in rows:
         print(f"{name:34s}{sec * 1e3:10.1f}{sec / n * 1e6:17.2f}{sec / b['loop']:13.2f}")
     print(f"\nsimulate() / bare rnea loop = {b['simulate'] / b['loop']:.2f} (target: within 2)")

@@ -31,7 +31,7 @@ from excavator_pin.workspace.loads import DiggingForce
 from excavator_pin.workspace.statics import static_moments_loop
 from excavator_pin.workspace.sweep import Grid, sweep
 
-PAYLOAD = 1000.0                         # kg, about a heaped 0.6 m³ bucket of soil
+PAYLOAD = 1000.0  # kg, about a heaped 0.6 m³ bucket of soil
 TIP_LOAD = DiggingForce("bucket", 80e3)  # N
 
 
@@ -51,24 +51,35 @@ def time_rnea(exc, grid: Grid, threads: int, repeats: int) -> float:
     zeros = np.zeros((model.nv, n), order="F")
     tau = np.zeros((model.nv, n), order="F")
     pool = pin.ModelPool(model, threads)
-    pin.rneaInParallel(threads, pool, q[:, :1000], zeros[:, :1000], zeros[:, :1000],
-                       tau[:, :1000])
+    pin.rneaInParallel(threads, pool, q[:, :1000], zeros[:, :1000], zeros[:, :1000], tau[:, :1000])
     return median_time(lambda: pin.rneaInParallel(threads, pool, q, zeros, zeros, tau), repeats)
 
 
 def peak_rss_of_cli_sweep(poses: int) -> tuple[float, float, int]:
     """(peak RSS [MiB], wall time [s], exit code) of a ``--no-poses`` sweep in a subprocess."""
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "excavator_pin", "sweep", "--poses", str(poses),
-               "--payload", str(PAYLOAD), "--tip-force", f"bucket:{TIP_LOAD.force:g}",
-               "--no-poses", "--out", os.path.join(tmp, "sweep")]
+        cmd = [
+            sys.executable,
+            "-m",
+            "excavator_pin",
+            "sweep",
+            "--poses",
+            str(poses),
+            "--payload",
+            str(PAYLOAD),
+            "--tip-force",
+            f"bucket:{TIP_LOAD.force:g}",
+            "--no-poses",
+            "--out",
+            os.path.join(tmp, "sweep"),
+        ]
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         wall = time.perf_counter() - t0
         if proc.returncode:
             print(proc.stderr, file=sys.stderr)
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_maxrss / 1024.0, wall, proc.returncode       # Linux: ru_maxrss in KiB
+    return usage.ru_maxrss / 1024.0, wall, proc.returncode  # Linux: ru_maxrss in KiB
 
 
 def main(argv=None) -> int:
@@ -80,36 +91,46 @@ def main(argv=None) -> int:
     parser.add_argument("--skip-rss", action="store_true")
     args = parser.parse_args(argv)
 
-    if not args.skip_rss:        # first, while this process is small: the child starts as its
-        rss, wall, code = peak_rss_of_cli_sweep(args.rss_poses)          # copy (fork/vfork)
+    if not args.skip_rss:  # first, while this process is small: the child starts as its
+        rss, wall, code = peak_rss_of_cli_sweep(args.rss_poses)  # copy (fork/vfork)
         own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     exc = ep.load()
     grid = Grid.from_resolution(exc, args.resolution)
     n = grid.size
     affinity = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
-    print(f"cores: os.cpu_count() = {os.cpu_count()}, usable = {affinity}; "
-          f"Pinocchio {pin.__version__}, numpy {np.__version__}")
-    print(f"poses: {n:,} ({args.resolution}³ at swing 0), loads: payload {PAYLOAD:g} kg + "
-          f"bucket digging force {TIP_LOAD.force / 1e3:g} kN; median of {args.repeats}\n")
+    print(
+        f"cores: os.cpu_count() = {os.cpu_count()}, usable = {affinity}; "
+        f"Pinocchio {pin.__version__}, numpy {np.__version__}"
+    )
+    print(
+        f"poses: {n:,} ({args.resolution}³ at swing 0), loads: payload {PAYLOAD:g} kg + "
+        f"bucket digging force {TIP_LOAD.force / 1e3:g} kN; median of {args.repeats}\n"
+    )
 
     sweep(exc, Grid.from_resolution(exc, 9), payload=PAYLOAD, tip_load=TIP_LOAD)  # warm up
-    t_stream = median_time(lambda: sweep(exc, grid, payload=PAYLOAD, tip_load=TIP_LOAD,
-                                         keep_poses=False), args.repeats)
-    t_keep = median_time(lambda: sweep(exc, grid, payload=PAYLOAD, tip_load=TIP_LOAD,
-                                       keep_poses=True), max(1, args.repeats // 2))
+    t_stream = median_time(
+        lambda: sweep(exc, grid, payload=PAYLOAD, tip_load=TIP_LOAD, keep_poses=False), args.repeats
+    )
+    t_keep = median_time(
+        lambda: sweep(exc, grid, payload=PAYLOAD, tip_load=TIP_LOAD, keep_poses=True),
+        max(1, args.repeats // 2),
+    )
 
     rnea = {threads: time_rnea(exc, grid, threads, args.repeats) for threads in (1, 2)}
 
     rng = np.random.default_rng(0)
     subset = grid.angles(rng.choice(n, size=min(args.loop_poses, n), replace=False))
-    t_loop = median_time(lambda: static_moments_loop(exc, subset, payload=PAYLOAD,
-                                                     tip_load=TIP_LOAD), 3)
+    t_loop = median_time(
+        lambda: static_moments_loop(exc, subset, payload=PAYLOAD, tip_load=TIP_LOAD), 3
+    )
 
-    rate = {"sweep() streaming (--no-poses)": n / t_stream,
-            "sweep() keeping per-pose arrays": n / t_keep,
-            "rneaInParallel gravity-only, 1 thread": n / rnea[1],
-            "rneaInParallel gravity-only, 2 threads": n / rnea[2],
-            "computeStaticTorque loop, same loads": len(subset) / t_loop}
+    rate = {
+        "sweep() streaming (--no-poses)": n / t_stream,
+        "sweep() keeping per-pose arrays": n / t_keep,
+        "rneaInParallel gravity-only, 1 thread": n / rnea[1],
+        "rneaInParallel gravity-only, 2 threads": n / rnea[2],
+        "computeStaticTorque loop, same loads": len(subset) / t_loop,
+    }
     width = max(map(len, rate))
     for name, r in rate.items():
         print(f"  {name:<{width}}  {r / 1e6:8.3f} M poses/s")
@@ -117,14 +138,18 @@ def main(argv=None) -> int:
     loop = rate["computeStaticTorque loop, same loads"]
     print()
     for name in ("sweep() streaming (--no-poses)", "sweep() keeping per-pose arrays"):
-        print(f"  {name:<{width}}  {rate[name] / base:6.2f}× raw rneaInParallel (2 threads)"
-              f"   {rate[name] / loop:7.1f}× the plain loop")
+        print(
+            f"  {name:<{width}}  {rate[name] / base:6.2f}× raw rneaInParallel (2 threads)"
+            f"   {rate[name] / loop:7.1f}× the plain loop"
+        )
     if not args.skip_rss:
         status = "ok" if code == 0 else f"FAILED (exit {code})"
-        print(f"\n  CLI sweep --poses {args.rss_poses:,} --no-poses: peak RSS {rss:,.0f} MiB "
-              f"(the benchmark process itself was {own:,.0f} MiB when it started it), wall "
-              f"{wall:.1f} s ({args.rss_poses / wall / 1e6:.2f} M poses/s including start-up, "
-              f"envelope and figures), {status}")
+        print(
+            f"\n  CLI sweep --poses {args.rss_poses:,} --no-poses: peak RSS {rss:,.0f} MiB "
+            f"(the benchmark process itself was {own:,.0f} MiB when it started it), wall "
+            f"{wall:.1f} s ({args.rss_poses / wall / 1e6:.2f} M poses/s including start-up, "
+            f"envelope and figures), {status}"
+        )
     return 0
 
 

@@ -1,14 +1,48 @@
 """Driving moments and power of hydraulic excavators from a URDF, with Pinocchio."""
 
 from .compare import compare
-from .cycle import CycleResult, CycleSummary, Soil, Task, compare_characters, load_task, simulate
-from .cycle import trajectory
-from .drives import (DriveStates, Footprint, Hydraulics, LiftCapacity, StabilityResult, ToolForce,
-                     drive_states, iso6015, lift_capacity, load_hydraulics, stability)
-from .errors import (ExcavatorModelError, ExcavatorPinError, GridError, HydraulicsError,
-                     SoilError, TaskError, UnreachableError)
-from .model import (DEFAULT_ROLES, Envelope, Excavator, Segment, envelope, load,
-                    outer_coordinates, tip_position)
+from .cycle import (
+    CycleResult,
+    CycleSummary,
+    Soil,
+    Task,
+    compare_characters,
+    load_task,
+    simulate,
+    trajectory,
+)
+from .drives import (
+    DriveStates,
+    Footprint,
+    Hydraulics,
+    LiftCapacity,
+    StabilityResult,
+    ToolForce,
+    drive_states,
+    iso6015,
+    lift_capacity,
+    load_hydraulics,
+    stability,
+)
+from .errors import (
+    ExcavatorModelError,
+    ExcavatorPinError,
+    GridError,
+    HydraulicsError,
+    SoilError,
+    TaskError,
+    UnreachableError,
+)
+from .model import (
+    DEFAULT_ROLES,
+    Envelope,
+    Excavator,
+    Segment,
+    envelope,
+    load,
+    outer_coordinates,
+    tip_position,
+)
 from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
 
 __version__ = "0.1.0"

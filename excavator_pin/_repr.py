@@ -15,8 +15,11 @@ def compact_repr(obj) -> str:
             continue
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
-            text = f"array{value.shape}" if value.size > 8 else np.array2string(
-                value, precision=4, separator=", ")
+            text = (
+                f"array{value.shape}"
+                if value.size > 8
+                else np.array2string(value, precision=4, separator=", ")
+            )
         else:
             text = repr(value)
             if len(text) > 60:

@@ -33,24 +33,48 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from .model import kinematics
 from .cycle.dynamics import CycleResult, simulate
-from .errors import ExcavatorModelError, TaskError, UnreachableError
-from .model.loader import JOINT_ROLES, Excavator, load
 from .cycle.task import Task, load_task
+from .errors import ExcavatorModelError, TaskError, UnreachableError
+from .model import kinematics
+from .model.loader import JOINT_ROLES, Excavator, load
 
-__all__ = ["COLUMNS", "EXTRA_COLUMNS", "ModelRun", "compare", "figures", "run_models",
-           "save", "table"]
+__all__ = [
+    "COLUMNS",
+    "EXTRA_COLUMNS",
+    "ModelRun",
+    "compare",
+    "figures",
+    "run_models",
+    "save",
+    "table",
+]
 
 #: the first columns of :func:`compare`'s table, in this order (SI: N·m, N·m, W, J)
 COLUMNS = ("model", "joint", "M_static_peak", "M_dynamic_peak", "P_peak", "energy")
 #: the columns that follow :data:`COLUMNS`
-EXTRA_COLUMNS = ("dynamic_factor", "energy_regenerative", "energy_net", "urdf_joint",
-                 "total_mass_kg", "cycle_s", "max_reach_ground_m", "max_digging_depth_m",
-                 "max_dump_height_m", "max_cutting_height_m", "reachable", "status", "message",
-                 "warnings")
-_ENVELOPE_KEYS = ("max_reach_ground_m", "max_digging_depth_m", "max_dump_height_m",
-                  "max_cutting_height_m")
+EXTRA_COLUMNS = (
+    "dynamic_factor",
+    "energy_regenerative",
+    "energy_net",
+    "urdf_joint",
+    "total_mass_kg",
+    "cycle_s",
+    "max_reach_ground_m",
+    "max_digging_depth_m",
+    "max_dump_height_m",
+    "max_cutting_height_m",
+    "reachable",
+    "status",
+    "message",
+    "warnings",
+)
+_ENVELOPE_KEYS = (
+    "max_reach_ground_m",
+    "max_digging_depth_m",
+    "max_dump_height_m",
+    "max_cutting_height_m",
+)
 
 
 @dataclass(frozen=True)
@@ -79,8 +103,9 @@ def _excavator(label: str, model) -> Excavator:
         return model
     if isinstance(model, (str, Path)):
         return load(model)
-    raise ExcavatorModelError(f"model {label!r}: expected a URDF path or a loaded Excavator, "
-                              f"got {type(model).__name__}")
+    raise ExcavatorModelError(
+        f"model {label!r}: expected a URDF path or a loaded Excavator, got {type(model).__name__}"
+    )
 
 
 def _task(task: Task | str | Path | None) -> Task:
@@ -88,12 +113,14 @@ def _task(task: Task | str | Path | None) -> Task:
         return load_task(task)
     if isinstance(task, Task):
         return task
-    raise TaskError(f"task must be a Task, a TOML path or None (the default cycle), got "
-                    f"{type(task).__name__}")
+    raise TaskError(
+        f"task must be a Task, a TOML path or None (the default cycle), got {type(task).__name__}"
+    )
 
 
-def run_models(models: Mapping[str, str | Path | Excavator],
-               task: Task | str | Path | None = None) -> list[ModelRun]:
+def run_models(
+    models: Mapping[str, str | Path | Excavator], task: Task | str | Path | None = None
+) -> list[ModelRun]:
     """Simulate the same ``task`` (None: the default cycle) on every model.
 
     ``models`` maps a label to a URDF path (loaded with the default roles) or to a loaded
@@ -101,8 +128,10 @@ def run_models(models: Mapping[str, str | Path | Excavator],
     that cannot reach the task's targets is kept, with status "unreachable".
     """
     if not isinstance(models, Mapping) or not models:
-        raise ExcavatorModelError("compare needs a mapping of at least one label → URDF path "
-                                  f"or Excavator, got {models!r}")
+        raise ExcavatorModelError(
+            "compare needs a mapping of at least one label → URDF path "
+            f"or Excavator, got {models!r}"
+        )
     task = _task(task)
     runs = []
     for label, model in models.items():
@@ -112,8 +141,17 @@ def run_models(models: Mapping[str, str | Path | Excavator],
             result, status, message = simulate(exc, task), "ok", ""
         except UnreachableError as err:
             result, status, message = None, "unreachable", str(err)
-        runs.append(ModelRun(label=str(label), excavator=exc, task=task, result=result,
-                             status=status, message=message, envelope=env))
+        runs.append(
+            ModelRun(
+                label=str(label),
+                excavator=exc,
+                task=task,
+                result=result,
+                status=status,
+                message=message,
+                envelope=env,
+            )
+        )
     return runs
 
 
@@ -130,30 +168,50 @@ def table(runs: list[ModelRun]) -> pd.DataFrame:
         s = run.result.summary if run.result is not None else None
         for role, urdf_name in zip(JOINT_ROLES, run.excavator.joint_names, strict=True):
             if s is None:
-                peaks = dict.fromkeys(("M_static_peak", "M_dynamic_peak", "P_peak", "energy",
-                                       "dynamic_factor", "energy_regenerative", "energy_net"),
-                                      math.nan)
+                peaks = dict.fromkeys(
+                    (
+                        "M_static_peak",
+                        "M_dynamic_peak",
+                        "P_peak",
+                        "energy",
+                        "dynamic_factor",
+                        "energy_regenerative",
+                        "energy_net",
+                    ),
+                    math.nan,
+                )
             else:
-                peaks = {"M_static_peak": _value(s.peak_static, role),
-                         "M_dynamic_peak": _value(s.peak_dynamic, role),
-                         "P_peak": _value(s.peak_power, role),
-                         "energy": _value(s.energy_positive, role),
-                         "dynamic_factor": _value(s.dynamic_factor, role),
-                         "energy_regenerative": _value(s.energy_regenerative, role),
-                         "energy_net": _value(s.energy_net, role)}
-            rows.append({
-                "model": run.label, "joint": role, **peaks, "urdf_joint": urdf_name,
-                "total_mass_kg": run.excavator.total_mass,
-                "cycle_s": run.task.cycle_seconds,
-                **{k: env[k] for k in _ENVELOPE_KEYS},
-                "reachable": run.reachable, "status": run.status, "message": run.message,
-                "warnings": "; ".join(s.warnings) if s is not None else ""})
+                peaks = {
+                    "M_static_peak": _value(s.peak_static, role),
+                    "M_dynamic_peak": _value(s.peak_dynamic, role),
+                    "P_peak": _value(s.peak_power, role),
+                    "energy": _value(s.energy_positive, role),
+                    "dynamic_factor": _value(s.dynamic_factor, role),
+                    "energy_regenerative": _value(s.energy_regenerative, role),
+                    "energy_net": _value(s.energy_net, role),
+                }
+            rows.append(
+                {
+                    "model": run.label,
+                    "joint": role,
+                    **peaks,
+                    "urdf_joint": urdf_name,
+                    "total_mass_kg": run.excavator.total_mass,
+                    "cycle_s": run.task.cycle_seconds,
+                    **{k: env[k] for k in _ENVELOPE_KEYS},
+                    "reachable": run.reachable,
+                    "status": run.status,
+                    "message": run.message,
+                    "warnings": "; ".join(s.warnings) if s is not None else "",
+                }
+            )
     df = pd.DataFrame(rows, columns=[*COLUMNS, *EXTRA_COLUMNS])
     return df.astype({"reachable": bool})
 
 
-def compare(models: Mapping[str, str | Path | Excavator],
-            task: Task | str | Path | None = None) -> pd.DataFrame:
+def compare(
+    models: Mapping[str, str | Path | Excavator], task: Task | str | Path | None = None
+) -> pd.DataFrame:
     """Run one task on several models; one row per model and joint (module docstring).
 
     ``models``: label → URDF path or loaded :class:`~excavator_pin.model.loader.Excavator` (each
@@ -174,8 +232,9 @@ def _shade_operations(ax, run: ModelRun, label: bool) -> None:
     mark_operations(ax, run.result.phases, label=label)
 
 
-def _time_figure(runs: list[ModelRun], field: str, scale: float, ylabel: str, title: str,
-                 static: bool) -> Figure:
+def _time_figure(
+    runs: list[ModelRun], field: str, scale: float, ylabel: str, title: str, static: bool
+) -> Figure:
     fig = Figure(figsize=(11, 7.5), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True).ravel()
     done = [r for r in runs if r.reachable]
@@ -186,11 +245,22 @@ def _time_figure(runs: list[ModelRun], field: str, scale: float, ylabel: str, ti
             if not run.reachable:
                 continue
             r = run.result
-            ax.plot(r.t, getattr(r, field)[:, j] * scale, color=colour, lw=1.4,
-                    label=f"{run.label}" + (" dynamic" if static else ""))
+            ax.plot(
+                r.t,
+                getattr(r, field)[:, j] * scale,
+                color=colour,
+                lw=1.4,
+                label=f"{run.label}" + (" dynamic" if static else ""),
+            )
             if static:
-                ax.plot(r.t, r.M_static[:, j] * scale, color=colour, lw=1.0, ls="--",
-                        label=f"{run.label} static")
+                ax.plot(
+                    r.t,
+                    r.M_static[:, j] * scale,
+                    color=colour,
+                    lw=1.0,
+                    ls="--",
+                    label=f"{run.label} static",
+                )
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_title(role, loc="left", fontweight="bold")  # left: clear of the names
         ax.set_ylabel(ylabel)
@@ -220,18 +290,32 @@ def _peaks_figure(df: pd.DataFrame) -> Figure:
             label = f"{label} (task out of reach)"
         off = x - 0.4 + width * (k + 0.5)
         ax_m.bar(off, rows["M_dynamic_peak"] / 1e3, width, color=colour, label=label)
-        ax_m.bar(off, rows["M_static_peak"] / 1e3, width * 0.35, color="white", alpha=0.7,
-                 edgecolor=colour)
+        ax_m.bar(
+            off,
+            rows["M_static_peak"] / 1e3,
+            width * 0.35,
+            color="white",
+            alpha=0.7,
+            edgecolor=colour,
+        )
         ax_p.bar(off, rows["P_peak"] / 1e3, width, color=colour, label=label)
         ax_e.bar(off, rows["energy"] / 1e3, width, color=colour, label=label)
-    for ax, what in ((ax_m, "peak |driving moment| [kN·m]\n(narrow white bar: static)"),
-                     (ax_p, "peak |power| [kW]"), (ax_e, "energy delivered per cycle [kJ]")):
+    for ax, what in (
+        (ax_m, "peak |driving moment| [kN·m]\n(narrow white bar: static)"),
+        (ax_p, "peak |power| [kW]"),
+        (ax_e, "energy delivered per cycle [kJ]"),
+    ):
         ax.set_xticks(x, JOINT_ROLES)
         ax.set_title(what, fontsize=10)
         ax.grid(axis="y", alpha=0.3)
     # below the panels: inside the energy panel the legend covered the boom bars
-    fig.legend(*ax_e.get_legend_handles_labels(), fontsize=8, loc="outside lower center",
-               ncols=min(len(labels), 4), frameon=False)
+    fig.legend(
+        *ax_e.get_legend_handles_labels(),
+        fontsize=8,
+        loc="outside lower center",
+        ncols=min(len(labels), 4),
+        frameon=False,
+    )
     fig.suptitle("Peaks and energy per joint, same task on every model", fontsize=11)
     return fig
 
@@ -242,27 +326,41 @@ def _envelope_figure(runs: list[ModelRun]) -> Figure:
     for run, colour in zip(runs, itertools.cycle(_COLOURS)):
         env = run.envelope
         tag = "" if run.reachable else " (task out of reach)"
-        ax.plot(env.radius, env.height, color=colour, lw=1.5, ls="-" if run.reachable else ":",
-                label=f"{run.label}: reach {env.max_reach_ground:.2f} m, depth "
-                      f"{env.max_digging_depth:.2f} m{tag}")
+        ax.plot(
+            env.radius,
+            env.height,
+            color=colour,
+            lw=1.5,
+            ls="-" if run.reachable else ":",
+            label=f"{run.label}: reach {env.max_reach_ground:.2f} m, depth "
+            f"{env.max_digging_depth:.2f} m{tag}",
+        )
         if run.reachable:
             r = run.result
-            ax.plot(r.chain_radius[:, -1], r.chain_height[:, -1], color=colour, lw=0.8,
-                    alpha=0.7)
+            ax.plot(r.chain_radius[:, -1], r.chain_height[:, -1], color=colour, lw=0.8, alpha=0.7)
     task = runs[0].task
-    ax.plot([task.dig.radius], [task.dig.surface_height], "kv", ms=9,
-            label=f"start of cut: {task.dig.radius:g} m, {task.dig.surface_height:g} m")
-    ax.plot([task.unload.radius], [task.unload.height], "k^", ms=9,
-            label=f"end of discharge: {task.unload.radius:g} m, {task.unload.height:g} m "
-                  f"(unloading plane)")
+    ax.plot(
+        [task.dig.radius],
+        [task.dig.surface_height],
+        "kv",
+        ms=9,
+        label=f"start of cut: {task.dig.radius:g} m, {task.dig.surface_height:g} m",
+    )
+    ax.plot(
+        [task.unload.radius],
+        [task.unload.height],
+        "k^",
+        ms=9,
+        label=f"end of discharge: {task.unload.radius:g} m, {task.unload.height:g} m "
+        f"(unloading plane)",
+    )
     ax.axhline(0.0, color="#7b5b3a", lw=1.2)
     ax.set_aspect("equal")
     ax.set_xlabel("radius from the swing axis [m]")
     ax.set_ylabel("height above ground [m]")
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, loc="outside lower center", ncols=2)
-    ax.set_title("Working ranges in the digging plane (thin: tip path of the cycle)",
-                 fontsize=11)
+    ax.set_title("Working ranges in the digging plane (thin: tip path of the cycle)", fontsize=11)
     return fig
 
 
@@ -270,11 +368,17 @@ def figures(runs: list[ModelRun]) -> dict[str, Figure]:
     """Overlaid figures of the runs: file stem → matplotlib Figure."""
     df = table(runs)
     return {
-        "moments": _time_figure(runs, "M_dynamic", 1e-3, "driving moment [kN·m]",
-                                "Driving moments over the cycle (solid dynamic, dashed static)",
-                                static=True),
-        "power": _time_figure(runs, "P", 1e-3, "power [kW]", "Driving power over the cycle",
-                              static=False),
+        "moments": _time_figure(
+            runs,
+            "M_dynamic",
+            1e-3,
+            "driving moment [kN·m]",
+            "Driving moments over the cycle (solid dynamic, dashed static)",
+            static=True,
+        ),
+        "power": _time_figure(
+            runs, "P", 1e-3, "power [kW]", "Driving power over the cycle", static=False
+        ),
         "peaks": _peaks_figure(df),
         "envelopes": _envelope_figure(runs),
     }

@@ -19,10 +19,19 @@ import numpy as np
 from PIL import Image
 
 CHROMIUM = Path("/usr/lib/chromium/chromium")  # the binary, not the /usr/bin wrapper
-FLAGS = ("--headless=new", "--no-sandbox", "--use-angle=swiftshader",
-         "--enable-unsafe-swiftshader", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
-         "--disable-dev-shm-usage", "--window-size=800,600")
+FLAGS = (
+    "--headless=new",
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+    "--disable-dev-shm-usage",
+    "--window-size=800,600",
+)
 
 
 def available() -> bool:
@@ -46,10 +55,12 @@ def _stop(proc: subprocess.Popen) -> None:
 def screenshot(url: str, out: Path, timeout: float = 90.0) -> np.ndarray:
     """Render ``url`` in a fresh headless Chromium; the PNG goes to ``out``; returns RGB."""
     profile = tempfile.mkdtemp(prefix="chromium-")
-    proc = subprocess.Popen([str(CHROMIUM), *FLAGS, f"--user-data-dir={profile}",
-                             f"--screenshot={out}", url],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [str(CHROMIUM), *FLAGS, f"--user-data-dir={profile}", f"--screenshot={out}", url],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     try:
         _, err = proc.communicate(timeout=timeout)
     finally:
@@ -64,9 +75,12 @@ def screenshot(url: str, out: Path, timeout: float = 90.0) -> np.ndarray:
 def browser(url: str) -> Iterator[subprocess.Popen]:
     """A headless Chromium showing ``url`` for the duration of the block."""
     profile = tempfile.mkdtemp(prefix="chromium-")
-    proc = subprocess.Popen([str(CHROMIUM), *FLAGS, f"--user-data-dir={profile}", url],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [str(CHROMIUM), *FLAGS, f"--user-data-dir={profile}", url],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         yield proc
     finally:
@@ -77,5 +91,6 @@ def browser(url: str) -> Iterator[subprocess.Popen]:
 def changed(a: np.ndarray, b: np.ndarray, tol: int = 24) -> float:
     """Share of pixels whose colour differs by more than ``tol`` (0–255) in any channel."""
     assert a.shape == b.shape, (a.shape, b.shape)
-    return float((np.abs(a[..., :3].astype(int) - b[..., :3].astype(int)).max(axis=-1)
-                  > tol).mean())
+    return float(
+        (np.abs(a[..., :3].astype(int) - b[..., :3].astype(int)).max(axis=-1) > tol).mean()
+    )

@@ -1,4 +1,4 @@
-"""Shared fixtures: the default model, a varied design, and a URDF written the way users write them."""
+"""Shared fixtures: the default model, a varied design, a URDF written the way users write them."""
 
 from __future__ import annotations
 
@@ -16,8 +16,14 @@ MODELS = REPO / "models"
 DEFAULT_URDF = MODELS / "excavator_16t.urdf"
 
 #: roles of the "user" URDF written by :func:`make_user_urdf`
-USER_ROLES = {"swing": "slew_joint", "boom": "boom_joint", "arm": "stick_joint",
-              "bucket": "bucket_joint", "tip": "edge", "payload": "soil_centroid"}
+USER_ROLES = {
+    "swing": "slew_joint",
+    "boom": "boom_joint",
+    "arm": "stick_joint",
+    "bucket": "bucket_joint",
+    "tip": "edge",
+    "payload": "soil_centroid",
+}
 
 
 def make_user_urdf(path: Path, source: Path = DEFAULT_URDF, flip_boom: bool = False) -> Path:
@@ -27,24 +33,35 @@ def make_user_urdf(path: Path, source: Path = DEFAULT_URDF, flip_boom: bool = Fa
     text = source.read_text()
     text = re.sub(r'<link name="ground" />\s*', "", text)
     text = re.sub(r'<joint name="zero_joint".*?</joint>\s*', "", text, flags=re.S)
-    for old, new in (("swing", "slew_joint"), ("boom", "boom_joint"), ("arm", "stick_joint"),
-                     ("bucket", "bucket_joint")):
+    for old, new in (
+        ("swing", "slew_joint"),
+        ("boom", "boom_joint"),
+        ("arm", "stick_joint"),
+        ("bucket", "bucket_joint"),
+    ):
         text = text.replace(f'<joint name="{old}" ', f'<joint name="{new}" ')
     text = text.replace('name="bucket_tip"', 'name="edge"').replace(
-        'link="bucket_tip"', 'link="edge"')
+        'link="bucket_tip"', 'link="edge"'
+    )
     text = text.replace('name="bucket_payload"', 'name="soil_centroid"').replace(
-        'link="bucket_payload"', 'link="soil_centroid"')
+        'link="bucket_payload"', 'link="soil_centroid"'
+    )
     text = re.sub(r'(<joint name="slew_joint") type="revolute"', r'\1 type="continuous"', text)
     if flip_boom:
+
         def flip(m):
             block = m.group(0).replace('<axis xyz="0.0 -1.0 0.0" />', '<axis xyz="0.0 1.0 0.0" />')
             lo, hi = re.search(r'lower="([-\d.]+)" upper="([-\d.]+)"', block).groups()
-            return block.replace(f'lower="{lo}" upper="{hi}"',
-                                 f'lower="{-float(hi)}" upper="{-float(lo)}"')
+            return block.replace(
+                f'lower="{lo}" upper="{hi}"', f'lower="{-float(hi)}" upper="{-float(lo)}"'
+            )
+
         text = re.sub(r'<joint name="boom_joint".*?</joint>', flip, text, flags=re.S)
-    extra = ('  <link name="camera_mount" />\n  <joint name="camera_fixed" type="fixed">\n'
-             '    <parent link="upper" />\n    <child link="camera_mount" />\n'
-             '    <origin xyz="0.5 0.7 1.9" rpy="0 0 0" />\n  </joint>\n</robot>')
+    extra = (
+        '  <link name="camera_mount" />\n  <joint name="camera_fixed" type="fixed">\n'
+        '    <parent link="upper" />\n    <child link="camera_mount" />\n'
+        '    <origin xyz="0.5 0.7 1.9" rpy="0 0 0" />\n  </joint>\n</robot>'
+    )
     text = text.replace("</robot>", extra)
     path.write_text(text)
     return path
@@ -59,10 +76,20 @@ def default_excavator():
 def varied_urdf(tmp_path_factory) -> Path:
     """A design far from the default: longer boom and arm, heavier parts, other limits."""
     design = DEFAULT_DESIGN.replace(
-        name="varied", boom_length=5.6, arm_length=3.3, bucket_tip_radius=1.45,
-        boom_mass=1500.0, arm_mass=820.0, bucket_mass=610.0, counterweight_mass=3600.0,
-        boom_foot=(0.35, 0.95), boom_knee=(2.6, 0.8), boom_limits=(-1.1, 1.2),
-        arm_limits=(-2.6, -0.4), bucket_limits=(-2.4, 0.8))
+        name="varied",
+        boom_length=5.6,
+        arm_length=3.3,
+        bucket_tip_radius=1.45,
+        boom_mass=1500.0,
+        arm_mass=820.0,
+        bucket_mass=610.0,
+        counterweight_mass=3600.0,
+        boom_foot=(0.35, 0.95),
+        boom_knee=(2.6, 0.8),
+        boom_limits=(-1.1, 1.2),
+        arm_limits=(-2.6, -0.4),
+        bucket_limits=(-2.4, 0.8),
+    )
     return write_urdf(tmp_path_factory.mktemp("varied") / "varied.urdf", design)
 
 

@@ -59,9 +59,16 @@ def read_chain(urdf_path, joint_names, tip_link):
         o = el.find("origin")
         R = rpy_matrix(_vec(o.get("rpy") if o is not None else None))
         t = _vec(o.get("xyz") if o is not None else None)
-        g = {k: float(el.find("inertia").get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        J = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
-                      [g["ixz"], g["iyz"], g["izz"]]])
+        g = {
+            k: float(el.find("inertia").get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        }
+        J = np.array(
+            [
+                [g["ixx"], g["ixy"], g["ixz"]],
+                [g["ixy"], g["iyy"], g["iyz"]],
+                [g["ixz"], g["iyz"], g["izz"]],
+            ]
+        )
         return t, float(el.find("mass").get("value")), R @ J @ R.T
 
     floating = next(j for j in joints.values() if j.get("type") == "floating")
@@ -73,9 +80,17 @@ def read_chain(urdf_path, joint_names, tip_link):
         o = j.find("origin")
         child = j.find("child").get("link")
         t, m, J = inertial(child)
-        segs.append(Seg(name, rpy_matrix(_vec(o.get("rpy") if o is not None else None)),
-                        _vec(o.get("xyz") if o is not None else None),
-                        _vec(j.find("axis").get("xyz")), t, m, J))
+        segs.append(
+            Seg(
+                name,
+                rpy_matrix(_vec(o.get("rpy") if o is not None else None)),
+                _vec(o.get("xyz") if o is not None else None),
+                _vec(j.find("axis").get("xyz")),
+                t,
+                m,
+                J,
+            )
+        )
     # O_w: the tip link's placement in the last segment's frame (through fixed joints)
     R, p = np.eye(3), np.zeros(3)
     link = tip_link
@@ -83,7 +98,10 @@ def read_chain(urdf_path, joint_names, tip_link):
     while link != last_child:
         j = by_child[link]
         o = j.find("origin")
-        Rj, pj = rpy_matrix(_vec(o.get("rpy") if o is not None else None)), _vec(o.get("xyz") if o is not None else None)
+        Rj, pj = (
+            rpy_matrix(_vec(o.get("rpy") if o is not None else None)),
+            _vec(o.get("xyz") if o is not None else None),
+        )
         R, p = Rj @ R, Rj @ p + pj
         link = j.find("parent").get("link")
     return segs, p
@@ -97,8 +115,8 @@ def newton_euler(segs, tip, theta, dtheta, ddtheta, W=None, Mw=None):
     axes. Returns (M_p of joints 2..n, F_r1, M_r1 about the world origin), every vector in OXYZ.
     """
     n = len(segs)
-    A = [np.eye(3)] * n        # A_i0: local → absolute (eq. 2)
-    r = [np.zeros(3)] * n      # r_i: joint centres (eq. 3)
+    A = [np.eye(3)] * n  # A_i0: local → absolute (eq. 2)
+    r = [np.zeros(3)] * n  # r_i: joint centres (eq. 3)
     e = [np.zeros(3)] * n
     for i in range(1, n):
         s = segs[i]
@@ -115,8 +133,8 @@ def newton_euler(segs, tip, theta, dtheta, ddtheta, W=None, Mw=None):
     for i in range(1, n):
         om[i] = om[i - 1] + dtheta[i - 1] * e[i]
         ep[i] = ep[i - 1] + ddtheta[i - 1] * e[i] + np.cross(om[i - 1], dtheta[i - 1] * e[i])
-    wc = [np.zeros(3)] * n     # COM accelerations
-    wo = -G                    # acceleration of joint O_1 (support fixed, gravity as -g)
+    wc = [np.zeros(3)] * n  # COM accelerations
+    wo = -G  # acceleration of joint O_1 (support fixed, gravity as -g)
     for i in range(n):
         if i > 0:  # acceleration of joint O_i from O_{i-1}
             d = r[i] - r[i - 1]
@@ -140,6 +158,6 @@ def newton_euler(segs, tip, theta, dtheta, ddtheta, W=None, Mw=None):
         F = F_next - Fu[i]
         M = M_next + np.cross(r_next - r[i], F_next) - np.cross(rt[i] - r[i], Fu[i]) - Mu[i]
         if i > 0:
-            Mp[i - 1] = e[i] @ M       # eq. (11a): M_p,i = (e_i, M_r,i)
+            Mp[i - 1] = e[i] @ M  # eq. (11a): M_p,i = (e_i, M_r,i)
         F_next, M_next, r_next = F, M, r[i]
     return Mp, F_next, M_next

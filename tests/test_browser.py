@@ -19,16 +19,18 @@ import excavator_pin
 from excavator_pin.cycle.dynamics import simulate
 from excavator_pin.viewer.scene import Viewer
 
-DRAWN = 0.02      # share of pixels that must change when the model is drawn
-MOVED = 0.01      # share of pixels that must change between two poses
+DRAWN = 0.02  # share of pixels that must change when the model is drawn
+MOVED = 0.01  # share of pixels that must change between two poses
 
 
 @pytest.fixture(scope="module", autouse=True)
 def chromium():
     if _chromium.available():
         return
-    reason = (f"headless Chromium not found at {_chromium.CHROMIUM} "
-              f"(apt-get install -y chromium; .ci/run installs it)")
+    reason = (
+        f"headless Chromium not found at {_chromium.CHROMIUM} "
+        f"(apt-get install -y chromium; .ci/run installs it)"
+    )
     if os.environ.get("CI") == "true":
         pytest.fail(f"CI=true and {reason}: the browser test must run under CI")
     pytest.skip(reason)
@@ -75,7 +77,7 @@ def test_exported_html_shows_the_model(pages):
 def test_exported_cycle_moves_between_two_times(pages, cycle):
     empty = _chromium.screenshot((pages / "empty.html").as_uri(), pages / "empty.png")
     t_dig = float(cycle.t[np.argmax(np.linalg.norm(cycle.W, axis=1))])
-    t_dump = float(cycle.t[np.argmax(cycle.q[:, 0])])   # swung furthest: over the dump
+    t_dump = float(cycle.t[np.argmax(cycle.q[:, 0])])  # swung furthest: over the dump
     shots = {}
     for name, t in (("dig", t_dig), ("dump", t_dump)):
         url = (pages / "cycle.html").as_uri() + f"#t={t:.3f}"

@@ -37,7 +37,7 @@ def test_out_under_a_file_is_one_error_line_before_any_work(command, tmp_path, c
     blocker.write_text("not a folder")
     assert main([*COMMANDS[command], "--out", str(blocker / "sub")]) == 2
     out = _one_error_line(capsys, "is not a directory")
-    assert out == ""                       # nothing computed and printed before the error
+    assert out == ""  # nothing computed and printed before the error
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
 
 
@@ -74,11 +74,11 @@ def test_rerun_leaves_no_stale_outputs(tmp_path, capsys):
     out = tmp_path / "sweep"
     assert main([*COMMANDS["sweep"], "--out", str(out)]) == 0
     assert (out / "workspace.npz").is_file() and (out / "stability_map.npz").is_file()
-    (out / "notes.txt").write_text("mine")          # not the command's: kept
+    (out / "notes.txt").write_text("mine")  # not the command's: kept
     assert main([*COMMANDS["sweep"], "--no-poses", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["files"]["poses"] is None
-    assert not (out / "workspace.npz").exists()     # the first run's poses would not match
+    assert not (out / "workspace.npz").exists()  # the first run's poses would not match
     assert not (out / "stability_map.npz").exists()
     assert not (out / "figures" / "stability_margin.png").exists()
     assert (out / "maps.npz").is_file() and (out / "notes.txt").read_text() == "mine"
@@ -94,11 +94,16 @@ def test_nested_command_folders_survive_a_parent_run(tmp_path):
     assert Path(out / "cycle.csv").is_file()
 
 
-@pytest.mark.parametrize("args, match", [
-    (lambda d: ["info", str(d)], "is a directory; give the .urdf file"),
-    (lambda d: ["simulate", "--task", str(d), "--out", str(d / "o")],
-     "is a directory; give the .toml file"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (lambda d: ["info", str(d)], "is a directory; give the .urdf file"),
+        (
+            lambda d: ["simulate", "--task", str(d), "--out", str(d / "o")],
+            "is a directory; give the .toml file",
+        ),
+    ],
+)
 def test_a_directory_given_as_a_file_says_so(args, match, tmp_path, capsys):
     assert main(args(tmp_path)) == 2
     _one_error_line(capsys, match)

@@ -37,8 +37,13 @@ def test_rate_prints_forces_and_writes_summary(rated):
     assert len(chart["side"]["rated_kg"][0]) == len(chart["radius_m"])
     assert summary["iso6015_bucket"]["limit"].startswith(("hydraulic", "tipping", "slipping"))
     assert f"{summary['iso6015_bucket_force_N'] / 1e3:.1f} kN" in text
-    for fig in ("lift_chart.png", "lift_capacity_map.png", "digging_forces.png",
-                "digging_force_map.png", "cylinders.png"):
+    for fig in (
+        "lift_chart.png",
+        "lift_capacity_map.png",
+        "digging_forces.png",
+        "digging_force_map.png",
+        "cylinders.png",
+    ):
         assert (out / "figures" / fig).stat().st_size > 10_000
     assert (out / "lift_capacity.csv").read_text().startswith("direction,height_m,radius_m")
 
@@ -49,12 +54,15 @@ def _run(capsys, args):
     return code, err
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--grid", "3,x,3"], "--grid"),
-    (["--radii", "3,a"], "--radii"),
-    (["--heights", ""], "--heights"),
-    (["--radii", "-2,3"], "radii"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--grid", "3,x,3"], "--grid"),
+        (["--radii", "3,a"], "--radii"),
+        (["--heights", ""], "--heights"),
+        (["--radii", "-2,3"], "radii"),
+    ],
+)
 def test_rate_bad_options_exit_2(capsys, tmp_path, args, match):
     out = tmp_path / "never"
     code, err = _run(capsys, ["rate", str(DEFAULT_URDF), "--out", str(out), *args])
@@ -81,8 +89,11 @@ def test_rate_into_a_closed_pipe_exits_quietly(tmp_path):
     import sys
 
     out = tmp_path / "rate"
-    proc = subprocess.Popen([sys.executable, "-m", "excavator_pin", "rate", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "excavator_pin", "rate", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     proc.stdout.readline()
     proc.stdout.close()
     err = proc.stderr.read().decode()

@@ -17,8 +17,13 @@ from excavator_pin.cycle.dynamics import CYCLE_COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 MODEL = REPO / "models" / "excavator_16t.urdf"
-FIGURES = {"fig2a_poses.png", "fig2b_speeds.png", "fig2b_characters.png", "fig2c_moments.png",
-           "fig2d_power.png"}
+FIGURES = {
+    "fig2a_poses.png",
+    "fig2b_speeds.png",
+    "fig2b_characters.png",
+    "fig2c_moments.png",
+    "fig2d_power.png",
+}
 
 
 @pytest.fixture(scope="module")
@@ -31,12 +36,20 @@ def default_run(tmp_path_factory):
 def test_writes_csv_summary_figures(default_run, capsys):
     out = default_run
     df = pd.read_csv(out / "cycle.csv")
-    assert list(df.columns)[:len(CYCLE_COLUMNS)] == list(CYCLE_COLUMNS)  # then hydraulics'
+    assert list(df.columns)[: len(CYCLE_COLUMNS)] == list(CYCLE_COLUMNS)  # then hydraulics'
     assert len(df) == 16001 and df["t"].iloc[-1] == pytest.approx(16.0)
     s = json.loads((out / "summary.json").read_text())
-    for key in ("peak_moment_static_Nm", "peak_moment_dynamic_Nm", "dynamic_factor",
-                "energy_positive_J", "energy_regenerative_J", "cut", "envelope", "model",
-                "operations_s"):
+    for key in (
+        "peak_moment_static_Nm",
+        "peak_moment_dynamic_Nm",
+        "dynamic_factor",
+        "energy_positive_J",
+        "energy_regenerative_J",
+        "cut",
+        "envelope",
+        "model",
+        "operations_s",
+    ):
         assert key in s
     assert s["cut"]["fill_check"] == "ok"
     assert s["joints"] == {"swing": "swing", "boom": "boom", "arm": "arm", "bucket": "bucket"}
@@ -56,10 +69,12 @@ def test_user_urdf_with_roles_and_continuous_swing(tmp_path, default_run):
     # the same machine with its boom, arm and bucket axes reversed
     for j, sign in (("swing", 1), ("boom", -1), ("arm", -1), ("bucket", -1)):
         scale = np.abs(ref[f"M_dynamic_{j}"]).max()
-        np.testing.assert_allclose(user[f"M_dynamic_{j}"], sign * ref[f"M_dynamic_{j}"],
-                                   atol=1e-6 * scale)
-        np.testing.assert_allclose(user[f"P_{j}"], ref[f"P_{j}"],
-                                   atol=1e-6 * np.abs(ref[f"P_{j}"]).max() + 1e-9)
+        np.testing.assert_allclose(
+            user[f"M_dynamic_{j}"], sign * ref[f"M_dynamic_{j}"], atol=1e-6 * scale
+        )
+        np.testing.assert_allclose(
+            user[f"P_{j}"], ref[f"P_{j}"], atol=1e-6 * np.abs(ref[f"P_{j}"]).max() + 1e-9
+        )
     s = json.loads((out / "summary.json").read_text())
     assert s["joints"]["swing"] == "slew"
 
@@ -72,23 +87,42 @@ def _bad_task(tmp_path, old, new):
     return path
 
 
-@pytest.mark.parametrize("case, args, message", [
-    ("unknown key", lambda p: ["--task", str(_bad_task(p, "depth_m = 0.30", "deep_m = 0.3"))],
-     "unknown key dig.'deep_m'"),
-    ("unreachable", lambda p: ["--task", str(_bad_task(p, "radius_m = 5.5", "radius_m = 25.0"))],
-     "out of reach"),
-    ("nan", lambda p: ["--task", str(_bad_task(p, "cycle_s = 16.0", "cycle_s = nan"))],
-     "time.cycle_s = nan is not a finite number"),
-    ("overlap", lambda p: ["--task", str(_bad_task(p, "transfer = [0.31, 0.56]",
-                                                   "transfer = [0.25, 0.56]"))],
-     "must not overlap"),
-    ("too many samples", lambda p: ["--task", str(_bad_task(p, "rate_hz = 1000.0",
-                                                            "rate_hz = 1e9"))],
-     "more than the 2,000,000 a cycle may have"),
-    ("missing task", lambda p: ["--task", str(p / "none.toml")], "task file not found"),
-    ("bad role", lambda p: ["--roles", "boom=nope"], "no joint 'nope'"),
-    ("missing urdf", lambda p: [str(p / "none.urdf")], "URDF file not found"),
-])
+@pytest.mark.parametrize(
+    "case, args, message",
+    [
+        (
+            "unknown key",
+            lambda p: ["--task", str(_bad_task(p, "depth_m = 0.30", "deep_m = 0.3"))],
+            "unknown key dig.'deep_m'",
+        ),
+        (
+            "unreachable",
+            lambda p: ["--task", str(_bad_task(p, "radius_m = 5.5", "radius_m = 25.0"))],
+            "out of reach",
+        ),
+        (
+            "nan",
+            lambda p: ["--task", str(_bad_task(p, "cycle_s = 16.0", "cycle_s = nan"))],
+            "time.cycle_s = nan is not a finite number",
+        ),
+        (
+            "overlap",
+            lambda p: [
+                "--task",
+                str(_bad_task(p, "transfer = [0.31, 0.56]", "transfer = [0.25, 0.56]")),
+            ],
+            "must not overlap",
+        ),
+        (
+            "too many samples",
+            lambda p: ["--task", str(_bad_task(p, "rate_hz = 1000.0", "rate_hz = 1e9"))],
+            "more than the 2,000,000 a cycle may have",
+        ),
+        ("missing task", lambda p: ["--task", str(p / "none.toml")], "task file not found"),
+        ("bad role", lambda p: ["--roles", "boom=nope"], "no joint 'nope'"),
+        ("missing urdf", lambda p: [str(p / "none.urdf")], "URDF file not found"),
+    ],
+)
 def test_bad_input_exits_2_one_line_no_output(tmp_path, capsys, case, args, message):
     out = tmp_path / "never"
     extra = args(tmp_path)
@@ -103,10 +137,23 @@ def test_bad_input_exits_2_one_line_no_output(tmp_path, capsys, case, args, mess
 
 
 def test_entry_point_exit_code(tmp_path):
-    bad = _bad_task(tmp_path, "profile = \"trapezoidal\"", "profile = \"cubic\"")
-    proc = subprocess.run([sys.executable, "-m", "excavator_pin", "simulate", str(MODEL),
-                           "--task", str(bad), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True, timeout=300)
+    bad = _bad_task(tmp_path, 'profile = "trapezoidal"', 'profile = "cubic"')
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "excavator_pin",
+            "simulate",
+            str(MODEL),
+            "--task",
+            str(bad),
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [proc.stderr.strip()]
     assert proc.stderr.startswith("error: ") and "time.profile = 'cubic'" in proc.stderr

@@ -19,8 +19,22 @@ from excavator_pin.workspace.statics import static_moments_loop
 
 def test_sweep_writes_npz_summary_maps_and_figures(tmp_path, capsys):
     out = tmp_path / "sweep"
-    code = main(["sweep", str(DEFAULT_URDF), "--resolution", "7", "--swing", "0,1.2",
-                 "--payload", "800", "--tip-force", "bucket:60000", "--out", str(out)])
+    code = main(
+        [
+            "sweep",
+            str(DEFAULT_URDF),
+            "--resolution",
+            "7",
+            "--swing",
+            "0,1.2",
+            "--payload",
+            "800",
+            "--tip-force",
+            "bucket:60000",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     assert "686 poses (fast path)" in capsys.readouterr().out
     with np.load(out / "workspace.npz") as z:
@@ -30,10 +44,10 @@ def test_sweep_writes_npz_summary_maps_and_figures(tmp_path, capsys):
     assert sorted(set(q[:, 0])) == [0.0, 1.2]
     exc = ep.load(DEFAULT_URDF)
     pick = np.arange(0, 686, 53)
-    ref = static_moments_loop(exc, q[pick], payload=800.0,
-                              tip_load=DiggingForce("bucket", 60e3))
-    np.testing.assert_allclose(moments[pick], ref.M_static, rtol=0,
-                               atol=1e-9 * np.abs(ref.M_static).max())
+    ref = static_moments_loop(exc, q[pick], payload=800.0, tip_load=DiggingForce("bucket", 60e3))
+    np.testing.assert_allclose(
+        moments[pick], ref.M_static, rtol=0, atol=1e-9 * np.abs(ref.M_static).max()
+    )
     np.testing.assert_allclose(tip[pick], ref.tip, rtol=0, atol=1e-12)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["poses"] == 686 and summary["loads"]["payload_kg"] == 800.0
@@ -42,15 +56,33 @@ def test_sweep_writes_npz_summary_maps_and_figures(tmp_path, capsys):
     assert boom_max["value"] == moments[:, 1].max()
     assert boom_max["q_rad"] == q[boom_max["pose_index"]].tolist()
     figures = sorted(p.name for p in (out / "figures").iterdir())
-    assert figures == ["arm_moment.png", "boom_moment.png", "bucket_moment.png",
-                       "moments_overview.png", "stability_margin.png"]
+    assert figures == [
+        "arm_moment.png",
+        "boom_moment.png",
+        "bucket_moment.png",
+        "moments_overview.png",
+        "stability_margin.png",
+    ]
     assert (out / "maps.npz").is_file()
 
 
 def test_no_poses_writes_only_the_reductions(tmp_path, capsys):
     out = tmp_path / "big"
-    assert main(["sweep", "--poses", "3000", "--no-poses", "--tip-force",
-                 "20000,0,-10000,0,1500,0", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "--poses",
+                "3000",
+                "--no-poses",
+                "--tip-force",
+                "20000,0,-10000,0,1500,0",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert not (out / "workspace.npz").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["files"]["poses"] is None and summary["poses"] <= 3000
@@ -61,8 +93,22 @@ def test_no_poses_writes_only_the_reductions(tmp_path, capsys):
 def test_users_urdf_with_roles_and_a_continuous_swing(tmp_path, user_urdf, capsys):
     roles = ",".join(f"{k}={v}" for k, v in USER_ROLES.items())
     out = tmp_path / "user"
-    assert main(["sweep", str(user_urdf), "--roles", roles, "--resolution", "5",
-                 "--swing=-1:1:3", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                str(user_urdf),
+                "--roles",
+                roles,
+                "--resolution",
+                "5",
+                "--swing=-1:1:3",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     with np.load(out / "workspace.npz") as z:
         np.testing.assert_allclose(np.unique(z["q"][:, 0]), [-1.0, 0.0, 1.0])
 
@@ -119,14 +165,38 @@ def test_missing_out_is_an_error(capsys):
 def test_command_line_entry_point(tmp_path):
     """Through the installed entry: a sweep, then a bad one (no traceback, no output)."""
     out = tmp_path / "sweep"
-    ok = subprocess.run([sys.executable, "-m", "excavator_pin", "sweep", str(DEFAULT_URDF),
-                         "--resolution", "15", "--out", str(out)], capture_output=True,
-                        text=True)
+    ok = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "excavator_pin",
+            "sweep",
+            str(DEFAULT_URDF),
+            "--resolution",
+            "15",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert ok.returncode == 0, ok.stderr
-    assert ok.stderr == ""                      # no progress bar when not on a terminal
+    assert ok.stderr == ""  # no progress bar when not on a terminal
     assert (out / "summary.json").is_file() and (out / "workspace.npz").is_file()
-    bad = subprocess.run([sys.executable, "-m", "excavator_pin", "sweep", "--payload", "-5",
-                          "--out", str(tmp_path / "bad")], capture_output=True, text=True)
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "excavator_pin",
+            "sweep",
+            "--payload",
+            "-5",
+            "--out",
+            str(tmp_path / "bad"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: ")
     assert "Traceback" not in bad.stderr and not (tmp_path / "bad").exists()

@@ -28,8 +28,13 @@ def short_task(tmp_path_factory):
 
 
 def cli(*args, timeout=180, cwd=None):
-    return subprocess.run([sys.executable, "-m", "excavator_pin", *args], capture_output=True,
-                          text=True, timeout=timeout, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "excavator_pin", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+    )
 
 
 def test_html_holds_the_tasks_cycle_animated(short_task, tmp_path):
@@ -49,8 +54,12 @@ def test_html_holds_the_tasks_cycle_animated(short_task, tmp_path):
 
 
 def _serve(args):
-    proc = subprocess.Popen([sys.executable, "-m", "excavator_pin", "view", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "excavator_pin", "view", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     url = None
     deadline = time.monotonic() + 120
     lines = []
@@ -72,7 +81,7 @@ def test_live_viewer_serves_and_stops_cleanly(short_task, sig):
         servers = servers_of(proc.pid)
         assert len(servers) == 1
         page = urllib.request.urlopen(url, timeout=30).read().decode()
-        assert "main.min.js" in page            # meshcat's page is served
+        assert "main.min.js" in page  # meshcat's page is served
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=60)
     finally:
@@ -84,13 +93,16 @@ def test_live_viewer_serves_and_stops_cleanly(short_task, sig):
     assert not any(alive(pid) for pid in servers)
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--fps", "0"], "--fps"),
-    (["--task", "/nonexistent/task.toml"], "task file not found"),
-    (["--html", "/nonexistent/dir/cycle.html"], "cannot write"),
-    (["/nonexistent/model.urdf", "--html", "x.html"], "URDF file not found"),
-    (["--colour-by", "torque"], "colour-by"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--fps", "0"], "--fps"),
+        (["--task", "/nonexistent/task.toml"], "task file not found"),
+        (["--html", "/nonexistent/dir/cycle.html"], "cannot write"),
+        (["/nonexistent/model.urdf", "--html", "x.html"], "URDF file not found"),
+        (["--colour-by", "torque"], "colour-by"),
+    ],
+)
 def test_bad_input_one_error_line_exit_2(args, match, short_task, tmp_path):
     if "--task" not in args:
         args = [*args, "--task", str(short_task)]

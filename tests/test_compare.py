@@ -15,17 +15,17 @@ from matplotlib.figure import Figure
 
 import excavator_pin
 from excavator_pin.compare import COLUMNS, EXTRA_COLUMNS, compare, figures, run_models, save
-from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
 from excavator_pin.cycle.dynamics import simulate
-from excavator_pin.errors import ExcavatorModelError, TaskError
 from excavator_pin.cycle.task import load_task
+from excavator_pin.errors import ExcavatorModelError, TaskError
+from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
 
 LONG_ARM = MODELS / "excavator_16t_long_arm.urdf"
 
 
 @pytest.fixture(scope="module")
 def task():
-    return load_task().replace(rate=100.0)   # the default cycle, sampled at 100 Hz
+    return load_task().replace(rate=100.0)  # the default cycle, sampled at 100 Hz
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +38,10 @@ def short_reach_urdf(tmp_path_factory):
 @pytest.fixture(scope="module")
 def runs(task, user_urdf, short_reach_urdf):
     user = excavator_pin.load(user_urdf, USER_ROLES)
-    return run_models({"default": DEFAULT_URDF, "long arm": LONG_ARM, "user": user,
-                       "short": short_reach_urdf}, task)
+    return run_models(
+        {"default": DEFAULT_URDF, "long arm": LONG_ARM, "user": user, "short": short_reach_urdf},
+        task,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -56,8 +58,9 @@ def trapezoid(y, t):
 def test_columns_and_rows(df):
     assert tuple(df.columns[:6]) == COLUMNS
     assert tuple(df.columns) == COLUMNS + EXTRA_COLUMNS
-    assert list(df["model"]) == [m for m in ("default", "long arm", "user", "short")
-                                 for _ in range(4)]
+    assert list(df["model"]) == [
+        m for m in ("default", "long arm", "user", "short") for _ in range(4)
+    ]
     assert list(df["joint"]) == ["swing", "boom", "arm", "bucket"] * 4
 
 
@@ -67,15 +70,22 @@ def test_rows_are_each_models_own_cycle(df, task):
         r = simulate(excavator_pin.load(path), task)
         rows = df[df["model"] == label]
         for j, row in enumerate(rows.itertuples()):
-            np.testing.assert_allclose(row.M_static_peak, np.abs(r.M_static[:, j]).max(),
-                                       rtol=1e-12)
-            np.testing.assert_allclose(row.M_dynamic_peak, np.abs(r.M_dynamic[:, j]).max(),
-                                       rtol=1e-12)
+            np.testing.assert_allclose(
+                row.M_static_peak, np.abs(r.M_static[:, j]).max(), rtol=1e-12
+            )
+            np.testing.assert_allclose(
+                row.M_dynamic_peak, np.abs(r.M_dynamic[:, j]).max(), rtol=1e-12
+            )
             np.testing.assert_allclose(row.P_peak, np.abs(r.P[:, j]).max(), rtol=1e-12)
-            np.testing.assert_allclose(row.energy, trapezoid(np.maximum(r.P[:, j], 0), r.t),
-                                       rtol=1e-9)
-            np.testing.assert_allclose(row.energy + row.energy_regenerative,
-                                       trapezoid(r.P[:, j], r.t), rtol=1e-9, atol=1e-6)
+            np.testing.assert_allclose(
+                row.energy, trapezoid(np.maximum(r.P[:, j], 0), r.t), rtol=1e-9
+            )
+            np.testing.assert_allclose(
+                row.energy + row.energy_regenerative,
+                trapezoid(r.P[:, j], r.t),
+                rtol=1e-9,
+                atol=1e-6,
+            )
         assert rows["reachable"].all() and (rows["status"] == "ok").all()
 
 
@@ -113,10 +123,10 @@ def test_model_that_cannot_cut_the_depth_is_reported_not_raised(task):
 def test_variant_reaches_further_and_weighs_more(df):
     per = df.groupby("model").first()
     assert per.loc["long arm", "max_reach_ground_m"] > per.loc["default", "max_reach_ground_m"]
-    assert per.loc["long arm", "max_digging_depth_m"] > per.loc["default",
-                                                                 "max_digging_depth_m"]
-    np.testing.assert_allclose(per.loc["long arm", "total_mass_kg"]
-                               - per.loc["default", "total_mass_kg"], 120.0, rtol=1e-9)
+    assert per.loc["long arm", "max_digging_depth_m"] > per.loc["default", "max_digging_depth_m"]
+    np.testing.assert_allclose(
+        per.loc["long arm", "total_mass_kg"] - per.loc["default", "total_mass_kg"], 120.0, rtol=1e-9
+    )
 
 
 def test_compare_is_run_models_then_table(task):
@@ -135,17 +145,24 @@ def test_figures_overlay_every_reachable_model(runs, tmp_path):
     paths = save(runs, tmp_path)
     assert (tmp_path / "compare.csv").is_file()
     assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == [
-        "envelopes.png", "moments.png", "peaks.png", "power.png"]
+        "envelopes.png",
+        "moments.png",
+        "peaks.png",
+        "power.png",
+    ]
     assert len(paths) == 5
 
 
-@pytest.mark.parametrize("models, task, error, match", [
-    ({}, None, ExcavatorModelError, "at least one"),
-    ({"x": 3}, None, ExcavatorModelError, "URDF path or a loaded Excavator"),
-    ({"x": "/nonexistent.urdf"}, None, ExcavatorModelError, "not found"),
-    ({"x": DEFAULT_URDF}, 42, TaskError, "task must be"),
-    ({"x": DEFAULT_URDF}, "/nonexistent.toml", TaskError, "not found"),
-])
+@pytest.mark.parametrize(
+    "models, task, error, match",
+    [
+        ({}, None, ExcavatorModelError, "at least one"),
+        ({"x": 3}, None, ExcavatorModelError, "URDF path or a loaded Excavator"),
+        ({"x": "/nonexistent.urdf"}, None, ExcavatorModelError, "not found"),
+        ({"x": DEFAULT_URDF}, 42, TaskError, "task must be"),
+        ({"x": DEFAULT_URDF}, "/nonexistent.toml", TaskError, "not found"),
+    ],
+)
 def test_bad_input(models, task, error, match):
     with pytest.raises(error, match=match):
         compare(models, task)
@@ -154,62 +171,99 @@ def test_bad_input(models, task, error, match):
 # -- CLI ----------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def task_file(tmp_path_factory):
-    text = re.sub(r"(?m)^rate_hz = [\d.]+", "rate_hz = 100.0",
-                  (MODELS.parent / "tasks" / "default_cycle.toml").read_text())
+    text = re.sub(
+        r"(?m)^rate_hz = [\d.]+",
+        "rate_hz = 100.0",
+        (MODELS.parent / "tasks" / "default_cycle.toml").read_text(),
+    )
     path = tmp_path_factory.mktemp("task") / "short.toml"
     path.write_text(text)
     return path
 
 
 def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "excavator_pin", "compare", *args],
-                          capture_output=True, text=True, timeout=300, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "excavator_pin", "compare", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=cwd,
+    )
 
 
 def test_cli_compares_default_variant_and_users_urdf(tmp_path, task_file, user_urdf, df):
     roles = ",".join(f"{k}={v}" for k, v in USER_ROLES.items())
     out = tmp_path / "cmp"
-    res = cli(str(DEFAULT_URDF), str(LONG_ARM), str(user_urdf), "--task", str(task_file),
-              "--roles", f"3:{roles}", "--out", str(out))
+    res = cli(
+        str(DEFAULT_URDF),
+        str(LONG_ARM),
+        str(user_urdf),
+        "--task",
+        str(task_file),
+        "--roles",
+        f"3:{roles}",
+        "--out",
+        str(out),
+    )
     assert res.returncode == 0, res.stderr
     table = pd.read_csv(out / "compare.csv")
     assert tuple(table.columns[:6]) == COLUMNS
-    assert list(dict.fromkeys(table["model"])) == ["excavator_16t", "excavator_16t_long_arm",
-                                                   "user_excavator"]
+    assert list(dict.fromkeys(table["model"])) == [
+        "excavator_16t",
+        "excavator_16t_long_arm",
+        "user_excavator",
+    ]
     # the same numbers as the API (same task, same models)
-    np.testing.assert_allclose(table["M_dynamic_peak"][:8],
-                               df["M_dynamic_peak"][:8], rtol=1e-12)
+    np.testing.assert_allclose(table["M_dynamic_peak"][:8], df["M_dynamic_peak"][:8], rtol=1e-12)
     np.testing.assert_allclose(table["energy"][8:], df["energy"][8:12], rtol=1e-9)
     assert sorted(p.name for p in (out / "figures").iterdir()) == [
-        "envelopes.png", "moments.png", "peaks.png", "power.png"]
+        "envelopes.png",
+        "moments.png",
+        "peaks.png",
+        "power.png",
+    ]
     assert "excavator_16t_long_arm" in res.stdout
 
 
 def test_cli_roles_by_label_and_repeated_stems(tmp_path, task_file, user_urdf):
     roles = ",".join(f"{k}={v}" for k, v in USER_ROLES.items())
-    res = cli(str(user_urdf), str(DEFAULT_URDF), str(DEFAULT_URDF), "--task", str(task_file),
-              "--roles", f"user_excavator:{roles}", "--out", str(tmp_path / "o"))
+    res = cli(
+        str(user_urdf),
+        str(DEFAULT_URDF),
+        str(DEFAULT_URDF),
+        "--task",
+        str(task_file),
+        "--roles",
+        f"user_excavator:{roles}",
+        "--out",
+        str(tmp_path / "o"),
+    )
     assert res.returncode == 0, res.stderr
     table = pd.read_csv(tmp_path / "o" / "compare.csv")
-    assert list(dict.fromkeys(table["model"])) == ["user_excavator", "excavator_16t",
-                                                   "excavator_16t#2"]
+    assert list(dict.fromkeys(table["model"])) == [
+        "user_excavator",
+        "excavator_16t",
+        "excavator_16t#2",
+    ]
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--roles", "swing=slew"], "SEL:ROLE=NAME"),
-    (["--roles", "5:swing=slew"], "no model '5'"),
-    (["--roles", "nobody:swing=slew"], "no model 'nobody'"),
-    (["--roles", "1:swing=slew", "--roles", "1:boom=b"], "twice"),
-    (["--roles", "1:swing=no_such_joint"], "no joint 'no_such_joint'"),
-    (["--roles", "1:wheel=w"], "unknown role 'wheel'"),
-    (["--task", "/nonexistent.toml"], "task file not found"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--roles", "swing=slew"], "SEL:ROLE=NAME"),
+        (["--roles", "5:swing=slew"], "no model '5'"),
+        (["--roles", "nobody:swing=slew"], "no model 'nobody'"),
+        (["--roles", "1:swing=slew", "--roles", "1:boom=b"], "twice"),
+        (["--roles", "1:swing=no_such_joint"], "no joint 'no_such_joint'"),
+        (["--roles", "1:wheel=w"], "unknown role 'wheel'"),
+        (["--task", "/nonexistent.toml"], "task file not found"),
+    ],
+)
 def test_cli_bad_input_one_line_exit_2_no_output(tmp_path, task_file, args, match):
     if "--task" not in args:
         args = [*args, "--task", str(task_file)]
     res = cli(str(DEFAULT_URDF), *args, "--out", str(tmp_path / "o"), cwd=tmp_path)
     assert res.returncode == 2, (res.stdout, res.stderr)
     lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: ") and re.search(match, lines[0]), \
-        lines
+    assert len(lines) == 1 and lines[0].startswith("error: ") and re.search(match, lines[0]), lines
     assert not (tmp_path / "o").exists()

@@ -14,15 +14,19 @@ from conftest import DEFAULT_URDF
 
 import excavator_pin
 from excavator_pin.cli import main
-from excavator_pin.drives.cycle_drives import (cycle_columns, cycle_drives, cycle_summary,
-                                               drive_columns)
-from excavator_pin.drives.stability_map import add_sweep_stability, stability_map
 from excavator_pin.cycle.dynamics import CYCLE_COLUMNS
-from excavator_pin.errors import GridError
-from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
-from excavator_pin.model.loader import JOINT_ROLES
-from excavator_pin.drives.stability import stability
 from excavator_pin.cycle.task import load_task
+from excavator_pin.drives.cycle_drives import (
+    cycle_columns,
+    cycle_drives,
+    cycle_summary,
+    drive_columns,
+)
+from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
+from excavator_pin.drives.stability import stability
+from excavator_pin.drives.stability_map import add_sweep_stability, stability_map
+from excavator_pin.errors import GridError
+from excavator_pin.model.loader import JOINT_ROLES
 from excavator_pin.workspace.sweep import sweep
 
 DRIVE_COLUMNS = [f"{k}_cyl_{j}" for j in CYLINDER_ROLES for k in ("F", "p", "Q")]
@@ -49,7 +53,7 @@ def test_cycle_csv_appends_drive_columns_after_the_contract(run):
     cols = list(df.columns)
     n = len(CYCLE_COLUMNS)
     assert cols[:n] == list(CYCLE_COLUMNS)
-    assert cols[n:n + 10] == DRIVE_COLUMNS + ["stability_margin_m"]
+    assert cols[n : n + 10] == DRIVE_COLUMNS + ["stability_margin_m"]
 
 
 def test_drive_columns_follow_from_the_files_own_columns(exc, run):
@@ -61,8 +65,9 @@ def test_drive_columns_follow_from_the_files_own_columns(exc, run):
     for c, role in enumerate(CYLINDER_ROLES):
         for name, arr in (("F", st.F), ("p", st.p), ("Q", st.Q)):
             ref = arr[:, c]
-            np.testing.assert_allclose(df[f"{name}_cyl_{role}"], ref, rtol=1e-8,
-                                       atol=1e-8 * np.abs(ref).max())
+            np.testing.assert_allclose(
+                df[f"{name}_cyl_{role}"], ref, rtol=1e-8, atol=1e-8 * np.abs(ref).max()
+            )
     F = df[["F_base_x", "F_base_y", "F_base_z"]].to_numpy()
     Mb = df[["M_base_x", "M_base_y", "M_base_z"]].to_numpy()
     margin = stability(exc, hyd.footprint, q, F, Mb).margin
@@ -80,10 +85,18 @@ def test_cli_columns_are_a_direct_drive_states_call(exc, run):
     result = excavator_pin.simulate(exc, load_task(None))
     st = drive_states(exc, hyd, result.q, result.dq, result.M_dynamic)
     stab = stability(exc, hyd.footprint, result.q, result.F_base, result.M_base)
-    ref = {f"{name}_cyl_{role}": arr[:, c] for c, role in enumerate(CYLINDER_ROLES)
-           for name, arr in (("F", st.F), ("p", st.p), ("Q", st.Q))}
-    ref |= {"p_swing_Pa": st.p_swing, "Q_swing_m3_s": st.Q_swing, "Q_pump_m3_s": st.Q_pump,
-            "P_pump_W": st.P_pump, "stability_margin_m": stab.margin}
+    ref = {
+        f"{name}_cyl_{role}": arr[:, c]
+        for c, role in enumerate(CYLINDER_ROLES)
+        for name, arr in (("F", st.F), ("p", st.p), ("Q", st.Q))
+    }
+    ref |= {
+        "p_swing_Pa": st.p_swing,
+        "Q_swing_m3_s": st.Q_swing,
+        "Q_pump_m3_s": st.Q_pump,
+        "P_pump_W": st.P_pump,
+        "stability_margin_m": stab.margin,
+    }
     in_memory = drive_columns(cycle_drives(exc, result))
     for name, values in ref.items():
         np.testing.assert_array_equal(in_memory[name], values, err_msg=name)
@@ -103,10 +116,12 @@ def test_pump_power_in_summary_and_energy_balance(exc, run):
     expect = sum(pos[r] for r in CYLINDER_ROLES) + pos["swing"] / eta
     assert s["drives"]["pump_energy_J"] == pytest.approx(expect, rel=1e-9)
     assert s["stability"]["stability_margin_min_m"] == pytest.approx(
-        df["stability_margin_m"].min(), rel=1e-8)
+        df["stability_margin_m"].min(), rel=1e-8
+    )
     assert s["drives"]["over_pump_flow_samples"] == 0
     assert {"cycle_drives.png", "cycle_stability.png"} <= {
-        p.name for p in (run[2] / "figures").iterdir()}
+        p.name for p in (run[2] / "figures").iterdir()
+    }
 
 
 def test_no_sidecar_no_drive_columns(exc, tmp_path):
@@ -171,10 +186,15 @@ def test_stability_map_radius_follows_a_downward_swing_axis(exc, tmp_path):
     block = text[a:b]
     assert '<axis xyz="0.0 0.0 1.0" />' in block
     urdf = tmp_path / "swing_down.urdf"
-    urdf.write_text(text[:a] + block.replace('<axis xyz="0.0 0.0 1.0" />',
-                                             '<axis xyz="0.0 0.0 -1.0" />') + text[b:])
-    shutil.copy(DEFAULT_URDF.with_name("excavator_16t.hydraulics.toml"),
-                urdf.with_name("swing_down.hydraulics.toml"))
+    urdf.write_text(
+        text[:a]
+        + block.replace('<axis xyz="0.0 0.0 1.0" />', '<axis xyz="0.0 0.0 -1.0" />')
+        + text[b:]
+    )
+    shutil.copy(
+        DEFAULT_URDF.with_name("excavator_16t.hydraulics.toml"),
+        urdf.with_name("swing_down.hydraulics.toml"),
+    )
     down = excavator_pin.load(urdf)
     fp = load_hydraulics(exc).footprint
     ref = stability_map(exc, fp, sweep(exc, resolution=5, swing=(1.2,)))
@@ -182,4 +202,4 @@ def test_stability_map_radius_follows_a_downward_swing_axis(exc, tmp_path):
     np.testing.assert_allclose(got.radius, ref.radius)
     np.testing.assert_allclose(got.height, ref.height)
     np.testing.assert_allclose(got.cell_margin, ref.cell_margin, rtol=1e-9)
-    assert ref.radius.max() > 8.0        # the reach is forward: positive radii
+    assert ref.radius.max() > 8.0  # the reach is forward: positive radii

@@ -26,8 +26,10 @@ def test_default_mass_is_16_tonnes():
 def test_combine_parallel_axis_two_spheres():
     """Two equal point-like spheres 2a apart: I_perp = 2·m·a² + own inertia (parallel axis)."""
     m, a, r = 3.0, 0.7, 0.01
-    parts = [design.Part(n, "sphere", (r,), (0.0, 0.0, z), m, (1, 1, 1, 1))
-             for n, z in (("p", a), ("q", -a))]
+    parts = [
+        design.Part(n, "sphere", (r,), (0.0, 0.0, z), m, (1, 1, 1, 1))
+        for n, z in (("p", a), ("q", -a))
+    ]
     mass, com, inertia = design.combine(parts)
     own = 2 * 0.4 * m * r * r
     assert mass == 2 * m

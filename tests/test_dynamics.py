@@ -11,15 +11,20 @@ import pytest
 from user_models import ROLES, VARIED, flipped_urdf
 
 import excavator_pin as ep
-from excavator_pin.model.design import write_urdf
 from excavator_pin.cycle.dynamics import CYCLE_COLUMNS, cycle_table
+from excavator_pin.model.design import write_urdf
 
 #: cycle.csv columns as the issue writes them (J = swing, boom, arm, bucket)
 ISSUE_COLUMNS = (
-    ["t"] + [f"{k}_{j}" for k in ("q", "dq", "ddq", "M_static", "M_dynamic", "P")
-             for j in ("swing", "boom", "arm", "bucket")]
+    ["t"]
+    + [
+        f"{k}_{j}"
+        for k in ("q", "dq", "ddq", "M_static", "M_dynamic", "P")
+        for j in ("swing", "boom", "arm", "bucket")
+    ]
     + "W_x, W_y, W_z, Mw_x, Mw_y, Mw_z, m_payload, F_base_x, F_base_y, F_base_z, M_base_x, "
-      "M_base_y, M_base_z".split(", "))
+    "M_base_y, M_base_z".split(", ")
+)
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +59,8 @@ def _with_payload(exc, mass):
     frame = exc.model.frames[exc.payload_frame]
     assert frame.parentJoint == jid
     model.inertias[jid] = model.inertias[jid] + pin.Inertia(
-        float(mass), frame.placement.translation, np.zeros((3, 3)))
+        float(mass), frame.placement.translation, np.zeros((3, 3))
+    )
     return model, model.createData()
 
 
@@ -71,14 +77,26 @@ def _reference(exc, r, i):
     tau = pin.rnea(model, data, q, v, a, fext).copy()
     joints = [data.oMi[j].act(data.f[j]) for j in exc.joint_ids]  # world axes, about origin
     F = np.array([f.linear for f in joints])
-    M = np.array([f.angular - np.cross(data.oMi[j].translation, f.linear)
-                  for f, j in zip(joints, exc.joint_ids, strict=True)])
+    M = np.array(
+        [
+            f.angular - np.cross(data.oMi[j].translation, f.linear)
+            for f, j in zip(joints, exc.joint_ids, strict=True)
+        ]
+    )
     e_kin = pin.computeKineticEnergy(model, data, q, v)
     e_pot = pin.computePotentialEnergy(model, data, q)
     tau_static = pin.rnea(model, data, q, 0 * v, 0 * a, fext).copy()
     pin.centerOfMass(model, data, q, v, a)
-    return dict(tau=tau, tau_static=tau_static, F=F, M=M, e_kin=e_kin, e_pot=e_pot,
-                acom=data.acom[0].copy(), mass=pin.computeTotalMass(model))
+    return dict(
+        tau=tau,
+        tau_static=tau_static,
+        F=F,
+        M=M,
+        e_kin=e_kin,
+        e_pot=e_pot,
+        acom=data.acom[0].copy(),
+        mass=pin.computeTotalMass(model),
+    )
 
 
 def _check_against_pinocchio(exc, r, step):
@@ -87,8 +105,7 @@ def _check_against_pinocchio(exc, r, step):
         ref = _reference(exc, r, i)
         scale = np.abs(ref["tau"]).max()
         np.testing.assert_allclose(r.M_dynamic[i], ref["tau"][iv], rtol=0, atol=1e-9 * scale)
-        np.testing.assert_allclose(r.M_static[i], ref["tau_static"][iv], rtol=0,
-                                   atol=1e-9 * scale)
+        np.testing.assert_allclose(r.M_static[i], ref["tau_static"][iv], rtol=0, atol=1e-9 * scale)
         np.testing.assert_allclose(r.F_base[i], ref["tau"][:3], rtol=0, atol=1e-9 * scale)
         np.testing.assert_allclose(r.M_base[i], ref["tau"][3:6], rtol=0, atol=1e-9 * scale)
         np.testing.assert_allclose(r.F_joint[i], ref["F"], rtol=0, atol=1e-9 * scale)
@@ -97,8 +114,12 @@ def _check_against_pinocchio(exc, r, step):
         assert r.E_pot[i] == pytest.approx(ref["e_pot"], rel=1e-9)
         # Newton for the whole machine: support + soil + weight = m·a_com
         g = exc.model.gravity.linear
-        np.testing.assert_allclose(r.F_base[i] + r.W[i] + ref["mass"] * g,
-                                   ref["mass"] * ref["acom"], rtol=0, atol=1e-9 * scale)
+        np.testing.assert_allclose(
+            r.F_base[i] + r.W[i] + ref["mass"] * g,
+            ref["mass"] * ref["acom"],
+            rtol=0,
+            atol=1e-9 * scale,
+        )
 
 
 def test_fast_path_equals_pinocchio_default(exc, result):
@@ -111,10 +132,18 @@ def test_fast_path_equals_pinocchio_user_model(flipped, task):
 
 
 def test_fast_path_equals_pinocchio_varied_bucket_digging(varied, task):
-    t = task.replace(dig=replace(task.dig, kinematics="bucket", cutting_angle=None, depth=0.4,
-                                 radius=7.5, end_cutting_angle=2.8),
-                     phases={**task.phases, "digging": {"bucket": ep.cycle.task.Phase(0.0, 0.31)}},
-                     soil=replace(task.soil, normal_ratio=0.3, moment_arm=0.5))
+    t = task.replace(
+        dig=replace(
+            task.dig,
+            kinematics="bucket",
+            cutting_angle=None,
+            depth=0.4,
+            radius=7.5,
+            end_cutting_angle=2.8,
+        ),
+        phases={**task.phases, "digging": {"bucket": ep.cycle.task.Phase(0.0, 0.31)}},
+        soil=replace(task.soil, normal_ratio=0.3, moment_arm=0.5),
+    )
     r = ep.simulate(varied, t)
     assert np.abs(r.Mw).max() > 0 and r.h.max() > 0
     _check_against_pinocchio(varied, r, 331)
@@ -140,8 +169,9 @@ def test_foundation_user_urdf_flipped_boom(exc, result, task, tmp_path):
     r = ep.simulate(user, task)
     sign = np.array([1.0, -1.0, 1.0, 1.0])
     np.testing.assert_allclose(r.q, result.q * sign, atol=1e-8)
-    np.testing.assert_allclose(r.M_dynamic, result.M_dynamic * sign,
-                               atol=1e-6 * np.abs(result.M_dynamic).max())
+    np.testing.assert_allclose(
+        r.M_dynamic, result.M_dynamic * sign, atol=1e-6 * np.abs(result.M_dynamic).max()
+    )
     _check_against_pinocchio(user, r, 997)
 
 
@@ -152,8 +182,7 @@ def _integral(y, t):
 def _energy(exc, r, i, mass):
     model, data = _with_payload(exc, mass)
     q, v = exc.configuration(r.q[i]), exc.tangent(r.dq[i])
-    return pin.computeKineticEnergy(model, data, q, v) + pin.computePotentialEnergy(model, data,
-                                                                                    q)
+    return pin.computeKineticEnergy(model, data, q, v) + pin.computePotentialEnergy(model, data, q)
 
 
 def _resistance_power(exc, r, sel):
@@ -171,8 +200,9 @@ def _resistance_power(exc, r, sel):
 @pytest.mark.parametrize("profile", ["trapezoidal", "smooth"])
 def test_energy_balance_whole_cycle_constant_payload(exc, task, profile):
     """∫ΣP dt = ΔE_kin + ΔE_pot − W_resistance, the payload held at 1000 kg."""
-    t = task.replace(soil=replace(task.soil, payload=1000.0, normal_ratio=0.2, moment_arm=0.3),
-                     profile=profile)
+    t = task.replace(
+        soil=replace(task.soil, payload=1000.0, normal_ratio=0.2, moment_arm=0.3), profile=profile
+    )
     r = ep.simulate(exc, t)
     assert np.all(r.m_payload == 1000.0)
     every = np.ones(len(r.t), bool)
@@ -190,11 +220,11 @@ def test_energy_balance_transfer_of_the_real_cycle(exc, result):
     a, b = r.phases["transfer"]
     i0, i1 = np.searchsorted(r.t, a - 1e-9), np.searchsorted(r.t, b + 1e-9) - 1
     mass = r.m_payload[i0]
-    assert mass > 500 and np.all(r.m_payload[i0:i1 + 1] == mass)
-    supplied = _integral(r.P[i0:i1 + 1].sum(axis=1), r.t[i0:i1 + 1])
+    assert mass > 500 and np.all(r.m_payload[i0 : i1 + 1] == mass)
+    supplied = _integral(r.P[i0 : i1 + 1].sum(axis=1), r.t[i0 : i1 + 1])
     d_energy = _energy(exc, r, i1, mass) - _energy(exc, r, i0, mass)
-    scale = _integral(np.abs(r.P[i0:i1 + 1].sum(axis=1)), r.t[i0:i1 + 1])
-    assert np.all(r.W[i0:i1 + 1] == 0)
+    scale = _integral(np.abs(r.P[i0 : i1 + 1].sum(axis=1)), r.t[i0 : i1 + 1])
+    assert np.all(r.W[i0 : i1 + 1] == 0)
     assert supplied == pytest.approx(d_energy, rel=0, abs=1e-6 * scale)
     assert d_energy > 0.5 * scale  # lifting the load: mostly potential energy
 
@@ -206,12 +236,14 @@ def test_quasi_static_limit(exc, task, result):
     rs = ep.simulate(exc, slow)
     assert len(rs.t) == len(result.t)
     np.testing.assert_allclose(rs.q, result.q, atol=1e-12)
-    np.testing.assert_allclose(rs.M_static, result.M_static, rtol=0,
-                               atol=1e-9 * np.abs(result.M_static).max())
+    np.testing.assert_allclose(
+        rs.M_static, result.M_static, rtol=0, atol=1e-9 * np.abs(result.M_static).max()
+    )
     fast_part = result.M_dynamic - result.M_static
     slow_part = rs.M_dynamic - rs.M_static
-    np.testing.assert_allclose(slow_part, fast_part / 1e4, rtol=0,
-                               atol=1e-9 * np.abs(fast_part).max())
+    np.testing.assert_allclose(
+        slow_part, fast_part / 1e4, rtol=0, atol=1e-9 * np.abs(fast_part).max()
+    )
     assert np.abs(slow_part).max() < 1e-3 * np.abs(rs.M_static).max()
     # dynamic factors tend to 1
     for j in ("boom", "arm", "bucket"):
@@ -228,7 +260,8 @@ def test_power_and_summary(result):
         assert s.energy_net[j] == pytest.approx(_integral(r.P[:, k], r.t), rel=1e-12)
         assert s.energy_positive[j] >= 0 >= s.energy_regenerative[j]
         assert s.energy_positive[j] + s.energy_regenerative[j] == pytest.approx(
-            s.energy_net[j], rel=1e-12)
+            s.energy_net[j], rel=1e-12
+        )
         if j != "swing":
             assert s.dynamic_factor[j] == pytest.approx(s.peak_dynamic[j] / s.peak_static[j])
     assert s.dynamic_factor["swing"] is None  # gravity has no moment about the swing axis
@@ -244,8 +277,9 @@ def test_dataframe_has_exactly_the_contract_columns(result):
     assert len(df) == len(result.t)
     np.testing.assert_array_equal(df["M_dynamic_arm"], result.M_dynamic[:, 2])
     np.testing.assert_array_equal(df["F_base_z"], result.F_base[:, 2])
-    extra = cycle_table(result, {"F_cyl_boom": np.ones(len(result.t)), "p_cyl_boom":
-                                 np.zeros(len(result.t))})
+    extra = cycle_table(
+        result, {"F_cyl_boom": np.ones(len(result.t)), "p_cyl_boom": np.zeros(len(result.t))}
+    )
     assert list(extra.columns) == ISSUE_COLUMNS + ["F_cyl_boom", "p_cyl_boom"]
     with pytest.raises(ValueError, match="clashes"):
         cycle_table(result, {"t": result.t})
@@ -253,8 +287,8 @@ def test_dataframe_has_exactly_the_contract_columns(result):
 
 def test_simulate_takes_a_task_file_path_and_rejects_other_types():
     import excavator_pin as ep
-    from excavator_pin.errors import TaskError
     from excavator_pin.cycle.task import default_task_path
+    from excavator_pin.errors import TaskError
 
     exc = ep.load()
     by_path = ep.simulate(exc, default_task_path())

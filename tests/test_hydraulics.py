@@ -11,11 +11,17 @@ import pytest
 from conftest import DEFAULT_URDF, MODELS, USER_ROLES
 
 import excavator_pin
-from excavator_pin.model import design
-from excavator_pin.errors import HydraulicsError
-from excavator_pin.drives.hydraulics import (CYLINDER_ROLES, drive_states, hydraulics_from_mapping,
-                                      load_hydraulics, sidecar_path, tomllib)
+from excavator_pin.drives.hydraulics import (
+    CYLINDER_ROLES,
+    drive_states,
+    hydraulics_from_mapping,
+    load_hydraulics,
+    sidecar_path,
+    tomllib,
+)
 from excavator_pin.drives.linkage import DirectCylinder, FourBarCylinder
+from excavator_pin.errors import HydraulicsError
+from excavator_pin.model import design
 from excavator_pin.model.loader import JOINT_ROLES, default_model_path
 
 SIDECAR = MODELS / "excavator_16t.hydraulics.toml"
@@ -65,8 +71,10 @@ def test_bucket_linkage_length_from_world_pins(exc, hyd):
     lk = cyl.linkage
     for angles in _ranges(exc, 20, rng):
         q = exc.configuration(angles)
-        B, P, D = (_world(exc, q, f) for f in (cyl.base_frame, lk["rocker_pin_frame"],
-                                               lk["link_pin_frame"]))
+        B, P, D = (
+            _world(exc, q, f)
+            for f in (cyl.base_frame, lk["rocker_pin_frame"], lk["link_pin_frame"])
+        )
         data = exc.model.createData()
         pin.forwardKinematics(exc.model, data, q)
         axis = data.oMi[exc.joint_ids[3]].rotation @ cyl.geometry.axis
@@ -102,10 +110,15 @@ def test_random_geometries_finite_differences():
         axis = rng.normal(size=3)
         axis /= np.linalg.norm(axis)
         direct = DirectCylinder(axis=axis, base=rng.normal(size=3), rod=rng.normal(size=3))
-        four = FourBarCylinder(axis=axis, base=rng.normal(size=3),
-                               rocker_pin=rng.normal(size=3) * 0.5,
-                               link_pin=rng.normal(size=3) * 0.5, rocker=rng.uniform(0.3, 1),
-                               link=rng.uniform(0.3, 1), assembly=int(rng.choice([-1, 1])))
+        four = FourBarCylinder(
+            axis=axis,
+            base=rng.normal(size=3),
+            rocker_pin=rng.normal(size=3) * 0.5,
+            link_pin=rng.normal(size=3) * 0.5,
+            rocker=rng.uniform(0.3, 1),
+            link=rng.uniform(0.3, 1),
+            assembly=int(rng.choice([-1, 1])),
+        )
         th = rng.uniform(-np.pi, np.pi, 50)
         for geo in (direct, four):
             L, lever = geo.length(th)
@@ -121,9 +134,15 @@ def test_random_geometries_finite_differences():
 
 def test_four_bar_open_where_it_cannot_close():
     """Links too short to reach: NaN length and lever (never a made-up value)."""
-    geo = FourBarCylinder(axis=np.array([0.0, -1.0, 0.0]), base=np.array([0.0, 0, 0.5]),
-                          rocker_pin=np.array([-0.5, 0, 0]), link_pin=np.array([0.5, 0, 0]),
-                          rocker=0.2, link=0.2, assembly=1)
+    geo = FourBarCylinder(
+        axis=np.array([0.0, -1.0, 0.0]),
+        base=np.array([0.0, 0, 0.5]),
+        rocker_pin=np.array([-0.5, 0, 0]),
+        link_pin=np.array([0.5, 0, 0]),
+        rocker=0.2,
+        link=0.2,
+        assembly=1,
+    )
     L, lever = geo.length(np.array([0.0, 0.3]))
     assert np.isnan(L).all() and np.isnan(lever).all()
 
@@ -194,13 +213,15 @@ def test_pressures_flows_and_power(exc, hyd):
         fill = np.where(ldot >= 0, cyl.head_area, cyl.rod_area)
         np.testing.assert_allclose(st.Q[:, c], cyl.count * fill * ldot, rtol=1e-12)
         q_working = cyl.count * np.where(head, cyl.head_area, -cyl.rod_area) * ldot
-        np.testing.assert_allclose(st.p[:, c] * q_working, moments[:, k] * rates[:, k],
-                                   rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(
+            st.p[:, c] * q_working, moments[:, k] * rates[:, k], rtol=1e-9, atol=1e-6
+        )
         np.testing.assert_allclose(st.P[:, c], moments[:, k] * rates[:, k], rtol=1e-12)
     # pump: the flows all add up, the power is the driving (positive) part only
     np.testing.assert_allclose(st.Q_pump, np.abs(st.Q).sum(1) + np.abs(st.Q_swing), rtol=1e-12)
-    np.testing.assert_allclose(st.P_pump, np.clip(st.P, 0, None).sum(1)
-                               + np.clip(st.P_swing, 0, None), rtol=1e-12)
+    np.testing.assert_allclose(
+        st.P_pump, np.clip(st.P, 0, None).sum(1) + np.clip(st.P_swing, 0, None), rtol=1e-12
+    )
     np.testing.assert_allclose(st.P_shaft * hyd.pump.efficiency, st.P_pump, rtol=1e-12)
 
 
@@ -214,17 +235,20 @@ def test_swing_drive_round_trip(hyd):
     ideal = np.abs(M) * 2 * np.pi / (sw.displacement * sw.gear_ratio)
     np.testing.assert_allclose(p[:2], ideal[:2] / sw.mechanical_efficiency, rtol=1e-12)
     np.testing.assert_allclose(p[2:], ideal[2:] * sw.mechanical_efficiency, rtol=1e-12)
-    np.testing.assert_allclose(sw.flow(w), sw.displacement * sw.gear_ratio * w
-                               / (2 * np.pi * sw.volumetric_efficiency), rtol=1e-12)
+    np.testing.assert_allclose(
+        sw.flow(w),
+        sw.displacement * sw.gear_ratio * w / (2 * np.pi * sw.volumetric_efficiency),
+        rtol=1e-12,
+    )
     assert sw.pressure(sw.max_moment(), 1.0) == pytest.approx(sw.relief_pressure, rel=1e-12)
 
 
 def test_flags_over_relief_out_of_stroke_and_over_flow(exc, hyd):
     angles = np.zeros((3, 4))
     angles[:, 1:] = [0.0, -1.5, -1.0]
-    angles[2, 2] = exc.upper[2] + 0.2           # arm beyond its limit: out of stroke
+    angles[2, 2] = exc.upper[2] + 0.2  # arm beyond its limit: out of stroke
     rates = np.zeros((3, 4))
-    rates[1] = [1.15, 0.7, 0.8, 1.3]            # all drives at full speed
+    rates[1] = [1.15, 0.7, 0.8, 1.3]  # all drives at full speed
     cyl = hyd.cylinder("boom")
     _, lever = cyl.length(0.0)
     moments = np.zeros((3, 4))
@@ -329,30 +353,41 @@ def _mutated(edit):
     return data
 
 
-@pytest.mark.parametrize("edit, match", [
-    (lambda d: d["cylinders"]["boom"].__setitem__("bore", -0.1), r"bore = -0.1 is outside"),
-    (lambda d: d["cylinders"]["boom"].__setitem__("rod_diameter", 0.2), r"rod_diameter = 0.2"),
-    (lambda d: d["cylinders"]["arm"].__setitem__("stroke", 5.0), r"stroke = 5.0 m must be <"),
-    (lambda d: d["cylinders"]["arm"].__setitem__("count", 1.5), r"count = 1.5"),
-    (lambda d: d["cylinders"]["arm"].__setitem__("relief", 3e7), r"unknown key\(s\) relief"),
-    (lambda d: d["cylinders"]["arm"].pop("bore"), r"lacks bore"),
-    (lambda d: d["cylinders"].pop("bucket"), r"\[cylinders.bucket\]"),
-    (lambda d: d["cylinders"].__setitem__("stick", {}), r"unknown cylinder role\(s\) stick"),
-    (lambda d: d["cylinders"]["boom"].__setitem__("rod_frame", "nope"),
-     r"rod_frame = 'nope' is not a frame.*boom_cyl_base"),
-    (lambda d: d["cylinders"]["boom"].__setitem__("rod_frame", "arm_cyl_rod"),
-     r"must be fixed to the child side of joint 'boom'"),
-    (lambda d: d["cylinders"]["bucket"]["linkage"].__setitem__("assembly", 0),
-     r"assembly = 0; valid: 1 or -1"),
-    (lambda d: d["cylinders"]["arm"].__setitem__("linkage", {}), r"exactly one of rod_frame"),
-    (lambda d: d["swing"].__setitem__("mechanical_efficiency", 1.2),
-     r"mechanical_efficiency = 1.2 is outside"),
-    (lambda d: d["pump"].__setitem__("max_flow", "lots"), r"max_flow = 'lots' is not"),
-    (lambda d: d.pop("footprint"), r"missing table \[footprint\]"),
-    (lambda d: d["footprint"].__setitem__("tumbler_distance", 9.0), r"exceeds track_length"),
-    (lambda d: d.__setitem__("format", 2), r"format = 2"),
-    (lambda d: d.__setitem__("extra", 1), r"unknown top-level key\(s\) extra"),
-])
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (lambda d: d["cylinders"]["boom"].__setitem__("bore", -0.1), r"bore = -0.1 is outside"),
+        (lambda d: d["cylinders"]["boom"].__setitem__("rod_diameter", 0.2), r"rod_diameter = 0.2"),
+        (lambda d: d["cylinders"]["arm"].__setitem__("stroke", 5.0), r"stroke = 5.0 m must be <"),
+        (lambda d: d["cylinders"]["arm"].__setitem__("count", 1.5), r"count = 1.5"),
+        (lambda d: d["cylinders"]["arm"].__setitem__("relief", 3e7), r"unknown key\(s\) relief"),
+        (lambda d: d["cylinders"]["arm"].pop("bore"), r"lacks bore"),
+        (lambda d: d["cylinders"].pop("bucket"), r"\[cylinders.bucket\]"),
+        (lambda d: d["cylinders"].__setitem__("stick", {}), r"unknown cylinder role\(s\) stick"),
+        (
+            lambda d: d["cylinders"]["boom"].__setitem__("rod_frame", "nope"),
+            r"rod_frame = 'nope' is not a frame.*boom_cyl_base",
+        ),
+        (
+            lambda d: d["cylinders"]["boom"].__setitem__("rod_frame", "arm_cyl_rod"),
+            r"must be fixed to the child side of joint 'boom'",
+        ),
+        (
+            lambda d: d["cylinders"]["bucket"]["linkage"].__setitem__("assembly", 0),
+            r"assembly = 0; valid: 1 or -1",
+        ),
+        (lambda d: d["cylinders"]["arm"].__setitem__("linkage", {}), r"exactly one of rod_frame"),
+        (
+            lambda d: d["swing"].__setitem__("mechanical_efficiency", 1.2),
+            r"mechanical_efficiency = 1.2 is outside",
+        ),
+        (lambda d: d["pump"].__setitem__("max_flow", "lots"), r"max_flow = 'lots' is not"),
+        (lambda d: d.pop("footprint"), r"missing table \[footprint\]"),
+        (lambda d: d["footprint"].__setitem__("tumbler_distance", 9.0), r"exceeds track_length"),
+        (lambda d: d.__setitem__("format", 2), r"format = 2"),
+        (lambda d: d.__setitem__("extra", 1), r"unknown top-level key\(s\) extra"),
+    ],
+)
 def test_bad_sidecar_raises_hydraulics_error(exc, edit, match):
     data = _mutated(edit)
     with pytest.raises(HydraulicsError, match=match):

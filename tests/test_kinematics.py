@@ -123,8 +123,7 @@ def test_envelope_iso_figures_default_analytic(default):
     a = d.arm_limits[1]
     o35 = np.hypot(d.boom_length + d.arm_length * math.cos(a), d.arm_length * math.sin(a))
     rho = o35 + d.bucket_tip_radius
-    assert env.max_reach_ground == pytest.approx(o3[0] + math.sqrt(rho ** 2 - o3[1] ** 2),
-                                                 abs=1e-6)
+    assert env.max_reach_ground == pytest.approx(o3[0] + math.sqrt(rho**2 - o3[1] ** 2), abs=1e-6)
     # pivot height: boom at its upper limit, arm turned to point O4→O5 straight up if it can
     arm_abs = np.clip(math.pi / 2 - d.boom_limits[1], *d.arm_limits) + d.boom_limits[1]
     o4 = o3 + d.boom_length * np.array([math.cos(d.boom_limits[1]), math.sin(d.boom_limits[1])])
@@ -170,8 +169,10 @@ def test_envelope_grows_with_the_chain(default, varied):
     a, b = kin.envelope(default), kin.envelope(varied)
     d, v = DEFAULT_DESIGN, VARIED
     # varied: boom +0.6 m, arm −0.4 m, tip radius +0.15 m — longer overall
-    assert (v.boom_length + v.arm_length + v.bucket_tip_radius
-            > d.boom_length + d.arm_length + d.bucket_tip_radius)
+    assert (
+        v.boom_length + v.arm_length + v.bucket_tip_radius
+        > d.boom_length + d.arm_length + d.bucket_tip_radius
+    )
     assert b.max_reach_ground > a.max_reach_ground
 
 
@@ -180,6 +181,10 @@ def test_envelope_is_swing_invariant_and_cached(default):
     assert kin.envelope(default, 0.0) is a
     b = kin.envelope(default, 1.2)
     assert b.max_reach_ground == pytest.approx(a.max_reach_ground, abs=1e-9)
-    assert b.to_dict().keys() == {"max_reach_ground_m", "max_digging_depth_m",
-                                  "max_dump_height_m", "max_cutting_height_m",
-                                  "max_pivot_height_m"}
+    assert b.to_dict().keys() == {
+        "max_reach_ground_m",
+        "max_digging_depth_m",
+        "max_dump_height_m",
+        "max_cutting_height_m",
+        "max_pivot_height_m",
+    }

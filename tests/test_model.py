@@ -15,12 +15,20 @@ from conftest import DEFAULT_URDF, MODELS, USER_ROLES, make_user_urdf
 
 import excavator_pin
 from excavator_pin import ExcavatorModelError
-from excavator_pin.model.design import DEFAULT_DESIGN, combine
 from excavator_pin.errors import ExcavatorModelWarning
+from excavator_pin.model.design import DEFAULT_DESIGN, combine
 
-REQUIRED_FRAMES = ("bucket_tip", "bucket_payload", "boom_cyl_base", "boom_cyl_rod",
-                   "arm_cyl_base", "arm_cyl_rod", "bucket_cyl_base", "bucket_rocker_pin",
-                   "bucket_link_pin")
+REQUIRED_FRAMES = (
+    "bucket_tip",
+    "bucket_payload",
+    "boom_cyl_base",
+    "boom_cyl_rod",
+    "arm_cyl_base",
+    "arm_cyl_rod",
+    "bucket_cyl_base",
+    "bucket_rocker_pin",
+    "bucket_link_pin",
+)
 
 
 @pytest.mark.parametrize("path", sorted(MODELS.glob("*.urdf")), ids=lambda p: p.name)
@@ -53,7 +61,7 @@ def test_segment_table_is_the_design(default_excavator):
     parts = DEFAULT_DESIGN.segment_parts()
     links = ("undercarriage", "upper", "boom_link", "arm_link", "bucket_link")
     joints = DEFAULT_DESIGN.joints()
-    for seg, link in zip(segs, links):
+    for seg, link in zip(segs, links, strict=True):
         mass, com, inertia = combine(parts[link])
         assert seg.m == pytest.approx(mass, abs=1e-3)
         np.testing.assert_allclose(seg.t, com, atol=1e-6)
@@ -67,11 +75,12 @@ def test_segment_table_is_the_design(default_excavator):
     assert np.all(np.isnan(segs[0].e))
 
 
-def test_users_urdf_with_other_names_continuous_swing_no_floating_joint(user_urdf,
-                                                                         default_excavator):
+def test_users_urdf_with_other_names_continuous_swing_no_floating_joint(
+    user_urdf, default_excavator
+):
     exc = excavator_pin.load(user_urdf, USER_ROLES)
     assert exc.continuous == (True, False, False, False)
-    assert exc.model.names[exc.base_joint] == "zero_joint"   # added by the loader
+    assert exc.model.names[exc.base_joint] == "zero_joint"  # added by the loader
     assert exc.model.nq == 12 and exc.model.nv == 10
     assert exc.total_mass == pytest.approx(default_excavator.total_mass)
     assert np.isinf(exc.lower[0]) and np.isinf(exc.upper[0])
@@ -79,18 +88,23 @@ def test_users_urdf_with_other_names_continuous_swing_no_floating_joint(user_urd
     rng = np.random.default_rng(1)
     for _ in range(10):
         th = rng.uniform(default_excavator.lower, default_excavator.upper)
-        ga = pin.computeGeneralizedGravity(default_excavator.model, default_excavator.data,
-                                           default_excavator.configuration(th))
+        ga = pin.computeGeneralizedGravity(
+            default_excavator.model, default_excavator.data, default_excavator.configuration(th)
+        )
         gb = pin.computeGeneralizedGravity(exc.model, exc.data, exc.configuration(th))
-        np.testing.assert_allclose(gb[exc.idx_v], ga[default_excavator.idx_v], rtol=1e-10,
-                                   atol=1e-6)
+        np.testing.assert_allclose(
+            gb[exc.idx_v], ga[default_excavator.idx_v], rtol=1e-10, atol=1e-6
+        )
         np.testing.assert_allclose(gb[:6], ga[:6], rtol=1e-10, atol=1e-6)
         np.testing.assert_allclose(exc.angles(exc.configuration(th)), th, atol=1e-12)
 
 
 def test_partial_roles_keep_the_other_defaults(tmp_path):
-    text = DEFAULT_URDF.read_text().replace('name="bucket_tip"', 'name="edge"').replace(
-        'link="bucket_tip"', 'link="edge"')
+    text = (
+        DEFAULT_URDF.read_text()
+        .replace('name="bucket_tip"', 'name="edge"')
+        .replace('link="bucket_tip"', 'link="edge"')
+    )
     path = tmp_path / "edge.urdf"
     path.write_text(text)
     exc = excavator_pin.load(path, {"tip": "edge"})
@@ -105,9 +119,14 @@ def _ur5_urdf() -> tuple[Path, Path]:
     return share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf", share
 
 
-UR5_ROLES = {"swing": "shoulder_pan_joint", "boom": "shoulder_lift_joint",
-             "arm": "elbow_joint", "bucket": "wrist_1_joint", "tip": "ee_link",
-             "payload": "wrist_3_link"}
+UR5_ROLES = {
+    "swing": "shoulder_pan_joint",
+    "boom": "shoulder_lift_joint",
+    "arm": "elbow_joint",
+    "bucket": "wrist_1_joint",
+    "tip": "ee_link",
+    "payload": "wrist_3_link",
+}
 
 
 def test_example_robot_data_ur5_loads_with_roles_and_matches_pinocchio():
@@ -117,21 +136,28 @@ def test_example_robot_data_ur5_loads_with_roles_and_matches_pinocchio():
     direct = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     data = direct.createData()
     assert exc.model.nq == direct.nq and exc.model.nv == direct.nv
-    assert [exc.model.names[j] for j in exc.joint_ids] == [UR5_ROLES[r] for r in
-                                                           ("swing", "boom", "arm", "bucket")]
-    assert len(exc.visual_model.geometryObjects) > 0   # package:// meshes resolved
+    assert [exc.model.names[j] for j in exc.joint_ids] == [
+        UR5_ROLES[r] for r in ("swing", "boom", "arm", "bucket")
+    ]
+    assert len(exc.visual_model.geometryObjects) > 0  # package:// meshes resolved
     rng = np.random.default_rng(2)
     for _ in range(10):
         th, dth, ddth = rng.uniform(-3, 3, 4), rng.normal(size=4), rng.normal(size=4)
         q, v, a = exc.configuration(th), exc.tangent(dth), exc.tangent(ddth)
-        np.testing.assert_allclose(pin.rnea(exc.model, exc.data, q, v, a),
-                                   pin.rnea(direct, data, q, v, a), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            pin.rnea(exc.model, exc.data, q, v, a),
+            pin.rnea(direct, data, q, v, a),
+            rtol=1e-12,
+            atol=1e-12,
+        )
 
 
 def test_missing_mesh_warns_and_loads_without_that_visual(tmp_path):
     text = DEFAULT_URDF.read_text().replace(
         '<box size="3.75 0.6 0.85" />',
-        '<mesh filename="package://my_excavator/meshes/track.stl" />', 1)
+        '<mesh filename="package://my_excavator/meshes/track.stl" />',
+        1,
+    )
     path = tmp_path / "meshy.urdf"
     path.write_text(text)
     with pytest.warns(ExcavatorModelWarning, match="track.stl"):
@@ -151,29 +177,50 @@ def _edit(tmp_path, pattern, repl, count=1, flags=re.S) -> Path:
 BAD = {
     "missing_file": (None, "not found"),
     "not_xml": ("<robot><link name=", "not valid XML"),
-    "role_missing": ((r'<joint name="arm" ', '<joint name="stick" '),
-                     r"no joint 'arm'.*stick"),
-    "role_wrong_type": ((r'(<joint name="arm") type="revolute"', r'\1 type="prismatic"'),
-                        r"joint 'arm' is JointModelP.*revolute"),
+    "role_missing": ((r'<joint name="arm" ', '<joint name="stick" '), r"no joint 'arm'.*stick"),
+    "role_wrong_type": (
+        (r'(<joint name="arm") type="revolute"', r'\1 type="prismatic"'),
+        r"joint 'arm' is JointModelP.*revolute",
+    ),
     "frame_missing": ((r'"bucket_tip"', '"edge"', 2), r"no frame 'bucket_tip'.*edge"),
-    "zero_mass": ((r'(<link name="arm_link">.*?<mass value=)"680.0"', r'\1"0.0"'),
-                  r"segment 'arm'.*mass 0"),
-    "negative_mass": ((r'(<link name="arm_link">.*?<mass value=)"680.0"', r'\1"-5.0"'),
-                      r"'arm_link'.*negative"),
-    "not_positive_definite": ((r'(<link name="boom_link">.*?ixx=)"[\d.]+"', r'\1"-1.0"'),
-                              r"'boom_link'.*not positive definite"),
-    "triangle_inequality": ((r'(<link name="boom_link">.*?izz=)"[\d.]+"', r'\1"9000.0"'),
-                            r"'boom_link'.*triangle inequality"),
-    "not_finite": ((r'(<joint name="arm" .*?<origin xyz=)"5.0 0.0 0.0"', r'\1"nan 0.0 0.0"'),
-                   r"joint 'arm'.*not finite"),
-    "limits_missing": ((r'(<joint name="boom" .*?)<limit [^>]*/>', r'\1'),
-                       r"joint 'boom'.*no position limits"),
-    "limits_reversed": ((r'lower="-0.95" upper="1.05"', 'lower="1.05" upper="-0.95"'),
-                        r"joint 'boom'.*reversed"),
-    "two_floating": ((r"</robot>", '<link name="x"><inertial><mass value="1"/><inertia ixx="1" '
-                      'iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link><joint '
-                      'name="f2" type="floating"><parent link="upper"/><child link="x"/>'
-                      '</joint></robot>'), r"2 floating joints"),
+    "zero_mass": (
+        (r'(<link name="arm_link">.*?<mass value=)"680.0"', r'\1"0.0"'),
+        r"segment 'arm'.*mass 0",
+    ),
+    "negative_mass": (
+        (r'(<link name="arm_link">.*?<mass value=)"680.0"', r'\1"-5.0"'),
+        r"'arm_link'.*negative",
+    ),
+    "not_positive_definite": (
+        (r'(<link name="boom_link">.*?ixx=)"[\d.]+"', r'\1"-1.0"'),
+        r"'boom_link'.*not positive definite",
+    ),
+    "triangle_inequality": (
+        (r'(<link name="boom_link">.*?izz=)"[\d.]+"', r'\1"9000.0"'),
+        r"'boom_link'.*triangle inequality",
+    ),
+    "not_finite": (
+        (r'(<joint name="arm" .*?<origin xyz=)"5.0 0.0 0.0"', r'\1"nan 0.0 0.0"'),
+        r"joint 'arm'.*not finite",
+    ),
+    "limits_missing": (
+        (r'(<joint name="boom" .*?)<limit [^>]*/>', r"\1"),
+        r"joint 'boom'.*no position limits",
+    ),
+    "limits_reversed": (
+        (r'lower="-0.95" upper="1.05"', 'lower="1.05" upper="-0.95"'),
+        r"joint 'boom'.*reversed",
+    ),
+    "two_floating": (
+        (
+            r"</robot>",
+            '<link name="x"><inertial><mass value="1"/><inertia ixx="1" '
+            'iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link><joint '
+            'name="f2" type="floating"><parent link="upper"/><child link="x"/>'
+            "</joint></robot>",
+        ),
+        r"2 floating joints",
+    ),
     "unknown_role": ("roles", r"unknown role 'stick'.*swing, boom"),
 }
 
@@ -200,8 +247,10 @@ def test_bad_input_raises_model_error(tmp_path, case):
             excavator_pin.load(path, roles)
 
 
-@pytest.mark.parametrize("case", ["missing_file", "not_xml", "role_missing", "zero_mass",
-                                  "limits_reversed", "unknown_role"])
+@pytest.mark.parametrize(
+    "case",
+    ["missing_file", "not_xml", "role_missing", "zero_mass", "limits_reversed", "unknown_role"],
+)
 def test_cli_info_bad_input_one_error_line_exit_2(tmp_path, case):
     path, roles = _bad_path(tmp_path, case)
     cmd = [sys.executable, "-m", "excavator_pin", "info", str(path)]
@@ -215,8 +264,12 @@ def test_cli_info_bad_input_one_error_line_exit_2(tmp_path, case):
 
 
 def test_cli_info_prints_table_and_mass():
-    res = subprocess.run([sys.executable, "-m", "excavator_pin", "info", str(DEFAULT_URDF)],
-                         capture_output=True, text=True, check=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "excavator_pin", "info", str(DEFAULT_URDF)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert "total mass: 16,000.0 kg" in res.stdout
     for name in ("L1 undercarriage", "L2 upper", "L3 boom", "L4 arm", "L5 bucket"):
         assert name in res.stdout
@@ -224,8 +277,12 @@ def test_cli_info_prints_table_and_mass():
 
 def test_cli_info_user_urdf_with_roles(user_urdf):
     roles = ",".join(f"{k}={v}" for k, v in USER_ROLES.items())
-    res = subprocess.run([sys.executable, "-m", "excavator_pin", "info", str(user_urdf),
-                          "--roles", roles], capture_output=True, text=True, check=True)
+    res = subprocess.run(
+        [sys.executable, "-m", "excavator_pin", "info", str(user_urdf), "--roles", roles],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert "continuous" in res.stdout and "slew_joint" in res.stdout
 
 

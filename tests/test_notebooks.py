@@ -13,8 +13,7 @@ BOOKS = sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
 def test_the_three_notebooks_are_there():
-    assert [b.stem for b in BOOKS] == ["01_time_dynamic", "02_space_static",
-                                       "03_compare_models"]
+    assert [b.stem for b in BOOKS] == ["01_time_dynamic", "02_space_static", "03_compare_models"]
 
 
 @pytest.mark.parametrize("path", BOOKS, ids=lambda p: p.stem)
@@ -28,12 +27,13 @@ def test_outputs_are_stripped(path):
 @pytest.mark.parametrize("path", BOOKS, ids=lambda p: p.stem)
 def test_runs_top_to_bottom(path):
     nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=600, kernel_name="python3",
-                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(NOTEBOOKS)}}
+    ).execute()
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
     images = [o for o in outputs if "image/png" in o.get("data", {})]
     assert len(images) >= 2, "the figures were not displayed"
-    if path.stem == "01_time_dynamic":   # the meshcat scene, embedded without a server
+    if path.stem == "01_time_dynamic":  # the meshcat scene, embedded without a server
         html = [o["data"]["text/html"] for o in outputs if "text/html" in o.get("data", {})]
         assert any("srcdoc=" in h and "excavatorPinCommands" in h for h in html)

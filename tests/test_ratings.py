@@ -9,13 +9,17 @@ import pytest
 from conftest import DEFAULT_URDF, USER_ROLES, make_massless_beyond
 
 import excavator_pin
-from excavator_pin.drives.iso6015 import iso6015, max_radius_bucket_angle
-from excavator_pin.errors import GridError, HydraulicsError
 from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
-from excavator_pin.drives.iso10567 import (HYDRAULIC_FACTOR, TIPPING_FACTOR, lift_capacity,
-                                         load_point_pose)
-from excavator_pin.model.loader import JOINT_ROLES
+from excavator_pin.drives.iso6015 import iso6015, max_radius_bucket_angle
+from excavator_pin.drives.iso10567 import (
+    HYDRAULIC_FACTOR,
+    TIPPING_FACTOR,
+    lift_capacity,
+    load_point_pose,
+)
 from excavator_pin.drives.stability import support_moments
+from excavator_pin.errors import GridError, HydraulicsError
+from excavator_pin.model.loader import JOINT_ROLES
 
 #: Doosan DX140LCR (14.7 t): bucket 103 kN, arm 55.9 kN (reference data). A 16 t machine is
 #: heavier and the brief's class is bucket ≈ 100 kN, arm 55–75 kN: the accepted bands.
@@ -132,7 +136,8 @@ def test_each_limit_holds_exactly_at_its_force(exc, hyd, bucket, arm, kind):
                 role = limit.split(":")[1]
                 p = _pressures(exc, hyd, tf.angles[i], tau)
                 assert p[CYLINDER_ROLES.index(role)] == pytest.approx(
-                    hyd.cylinder(role).relief_pressure, rel=1e-9)
+                    hyd.cylinder(role).relief_pressure, rel=1e-9
+                )
             seen.add(limit)
     assert f"hydraulic:{kind}" in seen and len(seen) >= 3
 
@@ -253,8 +258,7 @@ def test_lift_chart_shape_like_a_brochure(chart):
     ok = np.isfinite(chart.rated[0])
     assert np.all(chart.rated[1][ok] <= chart.rated[0][ok] * (1 + 1e-12))
     t = chart.table()
-    assert t["radius_m"] == list(chart.radius) and len(t["front"]["rated_kg"]) == len(
-        chart.height)
+    assert t["radius_m"] == list(chart.radius) and len(t["front"]["rated_kg"]) == len(chart.height)
 
 
 def test_lift_chart_bad_grid(exc, hyd):
@@ -274,13 +278,14 @@ def test_slip_limit_is_the_first_slip_with_the_machine_still_on_the_ground():
 
     rng = np.random.default_rng(4)
     mu = 0.5
-    G = np.column_stack([rng.normal(0, 2e4, 200), rng.normal(0, 2e4, 200),
-                         rng.uniform(1e5, 2e5, 200)])
+    G = np.column_stack(
+        [rng.normal(0, 2e4, 200), rng.normal(0, 2e4, 200), rng.uniform(1e5, 2e5, 200)]
+    )
     W = rng.normal(0, 1.0, (200, 3))
-    W[:100, 2] = -np.abs(W[:100, 2]) * 8        # half of them lift the machine off quickly
+    W[:100, 2] = -np.abs(W[:100, 2]) * 8  # half of them lift the machine off quickly
     got = _slip_limit(G, W, mu)
     F = np.linspace(0, 1e6, 400_001)
-    for g, w, f_slip in zip(G, W, got):
+    for g, w, f_slip in zip(G, W, got, strict=True):
         H = np.hypot(g[0] + F * w[0], g[1] + F * w[1])
         V = g[2] + F * w[2]
         slips = (H >= mu * V) & (V > 0)

@@ -10,9 +10,9 @@ import pytest
 from user_models import VARIED
 
 import excavator_pin as ep
+from excavator_pin.cycle.soil import Soil, bucket_width, resistance
 from excavator_pin.model import kinematics as kin
 from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
-from excavator_pin.cycle.soil import Soil, bucket_width, resistance
 
 
 @pytest.fixture(scope="module")
@@ -28,10 +28,18 @@ def result(exc):
 def _run(soil, tip, vel, *, omega=None, t=None, surface=0.0):
     n = len(tip)
     t = np.arange(n) * 1e-3 if t is None else t
-    return resistance(soil, t=t, tip=tip, tip_velocity=vel,
-                      omega=np.zeros((n, 3)) if omega is None else omega,
-                      forward=np.tile([1.0, 0.0, 0.0], (n, 1)), digging=np.ones(n, bool),
-                      surface_height=surface, discharge=np.zeros(n), width=1.2)
+    return resistance(
+        soil,
+        t=t,
+        tip=tip,
+        tip_velocity=vel,
+        omega=np.zeros((n, 3)) if omega is None else omega,
+        forward=np.tile([1.0, 0.0, 0.0], (n, 1)),
+        digging=np.ones(n, bool),
+        surface_height=surface,
+        discharge=np.zeros(n),
+        width=1.2,
+    )
 
 
 def test_horizontal_drag_cuts_its_depth():
@@ -79,11 +87,9 @@ def test_inclined_path_thickness_and_normal_part():
     along = res.W @ direction
     np.testing.assert_allclose(along, -w_t, rtol=1e-12, atol=1e-9)
     normal = res.W - along[:, None] * direction
-    np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 0.25 * w_t, rtol=1e-12,
-                               atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 0.25 * w_t, rtol=1e-12, atol=1e-9)
     assert np.all(normal[1:, 2] > 0)  # pushes the tip out, towards the surface
-    np.testing.assert_allclose(res.Mw, -0.4 * w_t[:, None] * np.array([0, -1.0, 0]),
-                               atol=1e-9)
+    np.testing.assert_allclose(res.Mw, -0.4 * w_t[:, None] * np.array([0, -1.0, 0]), atol=1e-9)
     np.testing.assert_allclose(res.power, -w_t * 0.8 - 0.4 * w_t * 0.3, rtol=1e-12, atol=1e-9)
     # wedge between the path and the surface: area = ½·L cos·L sin
     assert res.volume[-1] == pytest.approx(1.2 * 0.5 * math.cos(ang) * math.sin(ang), rel=1e-4)
@@ -98,7 +104,7 @@ def test_semicircular_cut_volume():
     dphi = math.pi / 2
     vel = np.column_stack([-R * np.sin(phi) * dphi, np.zeros(n), -R * np.cos(phi) * dphi])
     res = _run(Soil(k=1e5), tip, vel, t=t)
-    assert res.volume[-1] == pytest.approx(1.2 * math.pi * R ** 2 / 2, rel=1e-6)
+    assert res.volume[-1] == pytest.approx(1.2 * math.pi * R**2 / 2, rel=1e-6)
 
 
 def test_cycle_resistance_opposes_the_tip(exc, result):
@@ -109,9 +115,12 @@ def test_cycle_resistance_opposes_the_tip(exc, result):
     assert np.all(r.P_resistance <= 0)
     # |W| = k·b·h·ξ with b the bucket width of the design
     task = r.trajectory.task
-    np.testing.assert_allclose(np.linalg.norm(r.W, axis=1),
-                               task.soil.k * DEFAULT_DESIGN.bucket_width * r.h * task.soil.xi,
-                               rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(
+        np.linalg.norm(r.W, axis=1),
+        task.soil.k * DEFAULT_DESIGN.bucket_width * r.h * task.soil.xi,
+        rtol=1e-12,
+        atol=1e-9,
+    )
     # only while digging, below the surface
     dig = r.trajectory.mask("digging")
     assert not np.any(cut & ~dig)
@@ -136,8 +145,11 @@ def test_payload_grows_is_carried_and_dumped(result):
     s = r.trajectory.task.soil
     ops = r.phases
     dig = r.trajectory.mask("digging")
-    np.testing.assert_allclose(r.m_payload[dig], s.density * np.minimum(
-        s.loosening * r.V_cut[dig], s.bucket_volume), rtol=1e-12)
+    np.testing.assert_allclose(
+        r.m_payload[dig],
+        s.density * np.minimum(s.loosening * r.V_cut[dig], s.bucket_volume),
+        rtol=1e-12,
+    )
     full = r.m_payload[dig][-1]
     assert full == pytest.approx(s.density * s.loosening * r.V_cut[-1])
     transfer = (r.t >= ops["transfer"][0]) & (r.t <= ops["transfer"][1])
@@ -166,15 +178,21 @@ def test_bucket_width_from_geometry(exc, tmp_path):
     assert bucket_width(wide) == pytest.approx(1.25)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"k": -1.0}, r"soil\.k_Pa = -1 must not be negative"),
-    ({"k": float("nan")}, r"soil\.k_Pa = nan is not a finite number"),
-    ({"k": 1e5, "xi": 0.0}, r"soil\.xi = 0 must be > 0"),
-    ({"k": 1e5, "loosening": 0.8}, r"soil\.loosening = 0.8 must be >= 1"),
-    ({"k": 1e5, "width": -1.0}, r"soil\.width_m = -1 must be > 0"),
-    ({"k": 1e5, "fill_min": 1.0, "fill_max": 0.9}, r"soil\.fill_min = 1 must be < soil\.fill_m"),
-    ({"k": "hard"}, r"soil\.k_Pa = 'hard' must be a number"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"k": -1.0}, r"soil\.k_Pa = -1 must not be negative"),
+        ({"k": float("nan")}, r"soil\.k_Pa = nan is not a finite number"),
+        ({"k": 1e5, "xi": 0.0}, r"soil\.xi = 0 must be > 0"),
+        ({"k": 1e5, "loosening": 0.8}, r"soil\.loosening = 0.8 must be >= 1"),
+        ({"k": 1e5, "width": -1.0}, r"soil\.width_m = -1 must be > 0"),
+        (
+            {"k": 1e5, "fill_min": 1.0, "fill_max": 0.9},
+            r"soil\.fill_min = 1 must be < soil\.fill_m",
+        ),
+        ({"k": "hard"}, r"soil\.k_Pa = 'hard' must be a number"),
+    ],
+)
 def test_soil_validation(kwargs, message):
     with pytest.raises(ep.SoilError, match=message):
         Soil(**kwargs)

@@ -9,10 +9,17 @@ from conftest import DEFAULT_URDF, make_massless_beyond
 
 import excavator_pin
 from excavator_pin.drives.hydraulics import load_hydraulics
-from excavator_pin.model import kinematics as kin
 from excavator_pin.drives.iso6015 import linear_limit
-from excavator_pin.drives.stability import (TIPPING_LINES, Footprint, centre_of_pressure,
-                                     segment_centres, segment_masses, stability, support_moments)
+from excavator_pin.drives.stability import (
+    TIPPING_LINES,
+    Footprint,
+    centre_of_pressure,
+    segment_centres,
+    segment_masses,
+    stability,
+    support_moments,
+)
+from excavator_pin.model import kinematics as kin
 from excavator_pin.workspace.statics import point_force_moments, static_moments
 
 
@@ -58,8 +65,10 @@ def test_point_force_moments_equal_rnea_with_fext(exc):
     model.gravity.setZero()
     forces = rng.normal(0, 5e4, (20, 3))
     st = kin.placements(kin.chain(exc), angles)
-    for body, points, joint in (("bucket", st.tip, exc.joint_ids[3]),
-                                ("arm", st.p[:, 3], exc.joint_ids[2])):
+    for body, points, joint in (
+        ("bucket", st.tip, exc.joint_ids[3]),
+        ("arm", st.p[:, 3], exc.joint_ids[2]),
+    ):
         loads = point_force_moments(exc, angles, points, forces, body)
         for i, a in enumerate(angles):
             q = exc.configuration(a)
@@ -137,13 +146,11 @@ def test_stability_identities_over_random_poses(exc, footprint):
     w = static_moments(exc, angles)
     pivot = kin.placements(kin.chain(exc), angles).p[:, 3]
     g = np.array(exc.model.gravity.linear)
-    load = point_force_moments(exc, angles, pivot, np.broadcast_to(g * 6000.0, pivot.shape),
-                               "arm")
+    load = point_force_moments(exc, angles, pivot, np.broadcast_to(g * 6000.0, pivot.shape), "arm")
     total = w.support + load.support
     st = stability(exc, footprint, angles, total[:, :3], total[:, 3:])
     rows = np.arange(len(angles))
-    np.testing.assert_allclose(st.M_stab - st.M_tip, total[:, 2] * st.margin, rtol=1e-9,
-                               atol=1e-6)
+    np.testing.assert_allclose(st.M_stab - st.M_tip, total[:, 2] * st.margin, rtol=1e-9, atol=1e-6)
     np.testing.assert_allclose(st.margin, st.distance.min(axis=1))
     assert np.array_equal(st.ratio > 1, st.margin > 0)
     assert (st.margin < 0).any() and (st.margin > 0).any()
@@ -165,8 +172,9 @@ def test_unloaded_machine_is_stable_everywhere(exc, footprint):
 
 
 def test_footprint_geometry():
-    fp = Footprint(track_length=4.0, tumbler_distance=3.2, track_gauge=2.0, shoe_width=0.5,
-                   friction=0.5)
+    fp = Footprint(
+        track_length=4.0, tumbler_distance=3.2, track_gauge=2.0, shoe_width=0.5, friction=0.5
+    )
     a, n = fp.tipping_lines()
     assert np.allclose(np.abs(a).sum(axis=1), [1.6, 1.6, 1.0, 1.0])
     assert np.allclose(np.linalg.norm(n, axis=1), 1.0)

@@ -12,11 +12,15 @@ import pytest
 
 import excavator_pin as ep
 from excavator_pin.errors import GridError
-from excavator_pin.workspace.loads import DiggingForce, WorldWrench
 from excavator_pin.model.loader import default_model_path
-from excavator_pin.workspace.statics import fast_path_unsupported, static_moments, static_moments_loop
+from excavator_pin.workspace.loads import DiggingForce, WorldWrench
+from excavator_pin.workspace.statics import (
+    fast_path_unsupported,
+    static_moments,
+    static_moments_loop,
+)
 
-RTOL = 1e-9          # relative to the largest magnitude of the compared array
+RTOL = 1e-9  # relative to the largest magnitude of the compared array
 
 
 def assert_rel(actual, expected, rtol=RTOL):
@@ -45,7 +49,7 @@ def _edit_joint(text: str, name: str, old: str, new: str) -> str:
 def variant(kind: str) -> str:
     """URDF text of a model variant that stresses the fast path's generality."""
     t = _text()
-    if kind == "flipped":                          # pitch axes +y: every sign reversed
+    if kind == "flipped":  # pitch axes +y: every sign reversed
         for name in ("boom", "arm", "bucket"):
             a, b = _joint_block(t, name)
             block = t[a:b].replace('xyz="0.0 -1.0 0.0"', 'xyz="0.0 1.0 0.0"')
@@ -54,8 +58,10 @@ def variant(kind: str) -> str:
             block = re.sub(r'lower="[^"]+"', f'lower="{-hi}"', block)
             block = re.sub(r'upper="[^"]+"', f'upper="{-lo}"', block)
             t = t[:a] + block + t[b:]
-    elif kind == "extra":                          # a moving joint off the chain, on the arm
-        t = t.replace("</robot>", """  <link name="thumb">
+    elif kind == "extra":  # a moving joint off the chain, on the arm
+        t = t.replace(
+            "</robot>",
+            """  <link name="thumb">
     <inertial><origin xyz="0.3 0.1 -0.2" rpy="0 0 0" /><mass value="95.0" />
       <inertia ixx="2" ixy="0" ixz="0" iyy="3" iyz="0" izz="2" /></inertial>
   </link>
@@ -64,11 +70,13 @@ def variant(kind: str) -> str:
     <origin xyz="2.2 0.0 -0.3" rpy="0.1 0.2 0.3" /><axis xyz="0 1 0" />
     <limit lower="-1" upper="1" effort="1000" velocity="1" />
   </joint>
-</robot>""")
-    elif kind == "continuous":                     # continuous bucket (cos/sin coordinates)
-        t = t.replace('<joint name="bucket" type="revolute">',
-                      '<joint name="bucket" type="continuous">')
-    elif kind == "offset":                         # swing pivot off the origin, rotated frames
+</robot>""",
+        )
+    elif kind == "continuous":  # continuous bucket (cos/sin coordinates)
+        t = t.replace(
+            '<joint name="bucket" type="revolute">', '<joint name="bucket" type="continuous">'
+        )
+    elif kind == "offset":  # swing pivot off the origin, rotated frames
         t = _edit_joint(t, "swing", 'xyz="0.0 0.0 1.0"', 'xyz="0.15 -0.05 1.0"')
         t = _edit_joint(t, "bucket_tip_joint", 'rpy="0.0 0.0 0.0"', 'rpy="0.3 -0.2 0.1"')
         t = _edit_joint(t, "bucket_payload_joint", 'rpy="0.0 0.0 0.0"', 'rpy="-0.4 0.1 0.7"')
@@ -176,8 +184,7 @@ def test_tip_wrench_does_virtual_work_by_finite_differences(exc):
             v = (d1.translation - d0.translation) / (2 * h)
             w = pin.log3(d1.rotation @ d0.rotation.T) / (2 * h)
             expected = -(v @ load.force) - (w @ load.moment)
-            assert with_load[p, i] - without[p, i] == pytest.approx(expected, rel=1e-6,
-                                                                     abs=1e-3)
+            assert with_load[p, i] - without[p, i] == pytest.approx(expected, rel=1e-6, abs=1e-3)
 
 
 def test_payload_adds_exactly_its_point_mass_gravity_moment(exc):
@@ -185,8 +192,10 @@ def test_payload_adds_exactly_its_point_mass_gravity_moment(exc):
     mass = 1250.0
     g = np.array(exc.model.gravity.linear)
     for method in ("fast", "pinocchio"):
-        dm = (static_moments(exc, angles, payload=mass, method=method).M_static
-              - static_moments(exc, angles, method=method).M_static)
+        dm = (
+            static_moments(exc, angles, payload=mass, method=method).M_static
+            - static_moments(exc, angles, method=method).M_static
+        )
         for p, a in enumerate(angles):
             data = _frames(exc, exc.configuration(a))
             r = data.oMf[exc.payload_frame].translation
@@ -214,13 +223,17 @@ def test_support_reaction_balances_every_load(exc):
             r_tip = data.oMf[exc.tip_frame].translation
             if isinstance(tip_load, WorldWrench):
                 w, mw = tip_load.force, tip_load.moment
-            else:      # the soil force, read off the reference loop's support change
+            else:  # the soil force, read off the reference loop's support change
                 w = -(ref.support[p, :3] + (exc.total_mass + payload) * g)
                 mw = np.zeros(3)
                 assert np.linalg.norm(w) == pytest.approx(tip_load.force, rel=1e-9)
             force = -(exc.total_mass + payload) * g - w
-            moment = -(np.cross(com, exc.total_mass * g) + np.cross(r_pay, payload * g)
-                       + np.cross(r_tip, w) + mw)
+            moment = -(
+                np.cross(com, exc.total_mass * g)
+                + np.cross(r_pay, payload * g)
+                + np.cross(r_tip, w)
+                + mw
+            )
             assert_rel(res.support[p], np.concatenate([force, moment]))
 
 
@@ -240,14 +253,16 @@ def test_digging_force_opposes_the_digging_motion(exc, joint):
         assert np.linalg.norm(w) == pytest.approx(force, rel=1e-9)
         q = exc.configuration(a)
         data = exc.model.createData()
-        jac = pin.computeFrameJacobian(exc.model, data, q, exc.tip_frame,
-                                       pin.LOCAL_WORLD_ALIGNED)
-        v = jac[:3, exc.idx_v[d]]                      # tip velocity per unit joint rate
+        jac = pin.computeFrameJacobian(exc.model, data, q, exc.tip_frame, pin.LOCAL_WORLD_ALIGNED)
+        v = jac[:3, exc.idx_v[d]]  # tip velocity per unit joint rate
         assert w @ v == pytest.approx(np.linalg.norm(w) * np.linalg.norm(v), rel=1e-9)
         dm = loaded.M_static[p, d] - bare.M_static[p, d]
-        lever = np.linalg.norm(np.cross(
-            data.oMi[jid].rotation @ np.asarray(data.joints[jid].S).reshape(6, -1)[3:6, 0],
-            data.oMf[exc.tip_frame].translation - data.oMi[jid].translation))
+        lever = np.linalg.norm(
+            np.cross(
+                data.oMi[jid].rotation @ np.asarray(data.joints[jid].S).reshape(6, -1)[3:6, 0],
+                data.oMf[exc.tip_frame].translation - data.oMi[jid].translation,
+            )
+        )
         assert dm == pytest.approx(-force * lever, rel=1e-9)
 
 
@@ -287,15 +302,18 @@ def test_fallback_is_chosen_and_announced_when_the_fast_path_cannot(exc):
         static_moments(odd, angles, method="fast")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        static_moments(exc, angles)                     # the default model: no warning
+        static_moments(exc, angles)  # the default model: no warning
 
 
-@pytest.mark.parametrize("bad, match", [
-    (dict(payload=-1.0), "payload"),
-    (dict(payload=float("nan")), "payload"),
-    (dict(method="magic"), "method"),
-    (dict(tip_load=(1.0, 2.0, 3.0)), "tip_load"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(payload=-1.0), "payload"),
+        (dict(payload=float("nan")), "payload"),
+        (dict(method="magic"), "method"),
+        (dict(tip_load=(1.0, 2.0, 3.0)), "tip_load"),
+    ],
+)
 def test_bad_loads_raise_grid_error(exc, bad, match):
     with pytest.raises(GridError, match=match):
         static_moments(exc, np.zeros((2, 4)), **bad)
@@ -322,8 +340,7 @@ def test_fast_path_on_the_foundations_user_and_varied_urdfs(user_urdf, varied_ur
     from conftest import USER_ROLES, make_user_urdf
 
     flipped = make_user_urdf(tmp_path / "flipped.urdf", flip_boom=True)
-    models = [ep.load(user_urdf, USER_ROLES), ep.load(flipped, USER_ROLES),
-              ep.load(varied_urdf)]
+    models = [ep.load(user_urdf, USER_ROLES), ep.load(flipped, USER_ROLES), ep.load(varied_urdf)]
     assert models[0].continuous[0]
     for exc in models:
         for load in ("payload_world_force", "bucket_digging", "arm_digging"):

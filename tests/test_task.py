@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import excavator_pin as ep
-from excavator_pin.model import kinematics as kin
 from excavator_pin.cycle import task as tk
 from excavator_pin.cycle.profiles import progress
+from excavator_pin.model import kinematics as kin
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -49,9 +49,11 @@ def cumtrapz(y, t):
 
 # -- profiles --------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("kind", ["trapezoidal", "smooth"])
-@pytest.mark.parametrize("times", [(1.0, 1.5, 3.0, 4.0), (0.0, 1.0, 1.0, 2.0),
-                                   (2.0, 2.1, 3.9, 4.0)])
+@pytest.mark.parametrize(
+    "times", [(1.0, 1.5, 3.0, 4.0), (0.0, 1.0, 1.0, 2.0), (2.0, 2.1, 3.9, 4.0)]
+)
 def test_profile_shape(kind, times):
     t = np.linspace(-1, 5, 6001)  # every phase time is a sample
     t0, ta, td, t1 = times
@@ -82,8 +84,8 @@ def test_trapezoid_integrates_exactly():
     assert dds[i[1.7]] == pytest.approx(0.5 * v / 0.7)
     assert dds[i[3.2]] == pytest.approx(-0.5 * v / 1.3)
     assert dds[i[4.5]] == pytest.approx(-0.5 * v / 1.3)
-    np.testing.assert_allclose(dds[i[1.0] + 1:i[1.7]], v / 0.7, rtol=1e-12)
-    np.testing.assert_allclose(dds[i[1.7] + 1:i[3.2]], 0.0, atol=1e-12)
+    np.testing.assert_allclose(dds[i[1.0] + 1 : i[1.7]], v / 0.7, rtol=1e-12)
+    np.testing.assert_allclose(dds[i[1.7] + 1 : i[3.2]], 0.0, atol=1e-12)
 
 
 def test_smooth_profile_has_continuous_acceleration():
@@ -107,6 +109,7 @@ def test_profile_rejects_bad_times():
 
 # -- the default task and its trajectory -------------------------------------------------------
 
+
 def test_default_task_is_a_16t_truck_loading_cycle(task):
     assert 12.0 <= task.cycle_seconds <= 20.0
     assert task.dig.swing == 0.0
@@ -115,20 +118,28 @@ def test_default_task_is_a_16t_truck_loading_cycle(task):
 
 
 def test_packaged_task_is_the_repository_one():
-    assert (REPO / "tasks" / "default_cycle.toml").read_bytes() == \
-        tk.default_task_path().read_bytes()
+    assert (
+        REPO / "tasks" / "default_cycle.toml"
+    ).read_bytes() == tk.default_task_path().read_bytes()
 
 
 def test_trajectory_derivatives_are_exact(traj):
     t, q, dq, ddq = traj.t, traj.q, traj.dq, traj.ddq
     # trapezoidal profiles: dq piecewise linear, exact from ddq past every step (see profiles)
-    steps = {int(round(x * traj.rate)) for ph in traj.phases
-             for x in (ph.start, ph.accel_end, ph.decel_start, ph.end)}
+    steps = {
+        int(round(x * traj.rate))
+        for ph in traj.phases
+        for x in (ph.start, ph.accel_end, ph.decel_start, ph.end)
+    }
     off = np.array([i not in steps for i in range(1, len(t))])  # from the first sample past 0
-    np.testing.assert_allclose(np.array([cumtrapz(ddq[1:, k], t[1:]) for k in range(4)]).T[off],
-                               (dq[1:] - dq[1])[off], atol=1e-12)
-    np.testing.assert_allclose(np.array([cumtrapz(dq[:, k], t) for k in range(4)]).T,
-                               q - q[0], atol=1e-6)
+    np.testing.assert_allclose(
+        np.array([cumtrapz(ddq[1:, k], t[1:]) for k in range(4)]).T[off],
+        (dq[1:] - dq[1])[off],
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(
+        np.array([cumtrapz(dq[:, k], t) for k in range(4)]).T, q - q[0], atol=1e-6
+    )
     # the cycle closes: back to the start of the cut, at rest
     np.testing.assert_allclose(q[-1], q[0], atol=1e-12)
     assert np.all(dq[0] == 0) and np.all(dq[-1] == 0)
@@ -144,13 +155,19 @@ def test_acceleration_steps_sit_at_the_phase_times(traj, task):
         assert ph.end == round(spec.end * T * rate) / rate
         assert ph.accel_end == round((ph.start + spec.accel * (ph.end - ph.start)) * rate) / rate
     for k, seg in enumerate(("swing", "boom", "arm", "bucket")):
-        times = sorted({x for ph in traj.phases if ph.segment == seg
-                        for x in (ph.start, ph.accel_end, ph.decel_start, ph.end)})
+        times = sorted(
+            {
+                x
+                for ph in traj.phases
+                if ph.segment == seg
+                for x in (ph.start, ph.accel_end, ph.decel_start, ph.end)
+            }
+        )
         steps = [int(round(x * rate)) for x in times]
         bounds = [0, *steps, len(traj.t) - 1]
         a = traj.ddq[:, k]
         for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
-            inner = a[lo + 1:hi]
+            inner = a[lo + 1 : hi]
             if len(inner):
                 np.testing.assert_allclose(inner, inner[0], rtol=1e-12, atol=1e-15)
         for i in steps:  # the step sample is the mean of its neighbours' plateaus
@@ -178,9 +195,17 @@ def test_key_poses_meet_the_outer_coordinates(exc, task, traj):
 
 
 def test_bucket_only_digging(exc, task):
-    t2 = task.replace(dig=replace(task.dig, kinematics="bucket", cutting_angle=None, depth=0.4,
-                                  radius=6.5, end_cutting_angle=2.5),
-                      phases={**task.phases, "digging": {"bucket": tk.Phase(0.0, 0.31)}})
+    t2 = task.replace(
+        dig=replace(
+            task.dig,
+            kinematics="bucket",
+            cutting_angle=None,
+            depth=0.4,
+            radius=6.5,
+            end_cutting_angle=2.5,
+        ),
+        phases={**task.phases, "digging": {"bucket": tk.Phase(0.0, 0.31)}},
+    )
     tr = tk.trajectory(exc, t2)
     dig = tr.mask("digging")
     assert np.ptp(tr.q[dig, :3], axis=0).max() == 0.0  # only the bucket moves
@@ -195,8 +220,9 @@ def test_bucket_only_digging(exc, task):
 def test_productivity_gives_the_cycle_time(task):
     s = task.soil
     t2 = task.replace(cycle_time=None, productivity=100.0)
-    assert t2.cycle_seconds == pytest.approx(3600 * s.bucket_volume * s.fill_factor
-                                             / (s.loosening * 100.0))
+    assert t2.cycle_seconds == pytest.approx(
+        3600 * s.bucket_volume * s.fill_factor / (s.loosening * 100.0)
+    )
 
 
 def test_compare_characters_one_call(exc, task):
@@ -216,6 +242,7 @@ def test_compare_characters_one_call(exc, task):
 
 
 # -- validation: every bad input its own error naming the key ----------------------------------
+
 
 def _set(data, path, value):
     *head, last = path.split(".")
@@ -237,8 +264,13 @@ BAD = [
     ("time.profile", "cubic", ep.TaskError, r"time\.profile = 'cubic'; valid: trapezoidal, smooth"),
     ("time.productivity_m3_h", 100.0, ep.TaskError, r"exactly one of time\.cycle_s and"),
     ("time.cycle_s", "16", ep.TaskError, r"time\.cycle_s = '16' must be a number"),
-    ("time.rate_hz", 1e9, ep.TaskError, r"gives 1\.6e\+10 samples, more than the 2,000,000 "
-                                        r"a cycle may have; lower time\.rate_hz"),
+    (
+        "time.rate_hz",
+        1e9,
+        ep.TaskError,
+        r"gives 1\.6e\+10 samples, more than the 2,000,000 "
+        r"a cycle may have; lower time\.rate_hz",
+    ),
     ("time.cycle_s", 1e8, ep.TaskError, r"cycle time 1e\+08 s .* more than the 2,000,000"),
     ("dig.radius_m", float("inf"), ep.TaskError, r"dig\.radius_m = inf is not a finite"),
     ("dig.depth_m", -0.2, ep.TaskError, r"dig\.depth_m = -0.2 must be > 0"),
@@ -256,37 +288,77 @@ BAD = [
     ("soil.fill_min", 1.2, ep.SoilError, r"soil\.fill_min = 1.2 must be < soil\.fill_max"),
     ("soil.density_kg_m3", float("nan"), ep.TaskError, r"soil\.density_kg_m3 = nan is not a"),
     ("soil.colour", "brown", ep.TaskError, r"unknown key soil\.'colour'"),
-    ("operations.transfer", [0.25, 0.56], ep.TaskError,
-     r"operations\.transfer starts at 0.25, before operations\.digging ends at 0.31: .*overlap"),
-    ("operations.return", [0.69, 1.2], ep.TaskError, r"operations\.return = \[0.69, 1.2\] lies "
-                                                     r"outside the cycle"),
-    ("operations.digging", [-0.1, 0.31], ep.TaskError, r"operations\.digging = \[-0.1, 0.31\] lies"
-                                                       r" outside the cycle"),
+    (
+        "operations.transfer",
+        [0.25, 0.56],
+        ep.TaskError,
+        r"operations\.transfer starts at 0.25, before operations\.digging ends at 0.31: .*overlap",
+    ),
+    (
+        "operations.return",
+        [0.69, 1.2],
+        ep.TaskError,
+        r"operations\.return = \[0.69, 1.2\] lies "
+        r"outside the cycle",
+    ),
+    (
+        "operations.digging",
+        [-0.1, 0.31],
+        ep.TaskError,
+        r"operations\.digging = \[-0.1, 0.31\] lies"
+        r" outside the cycle",
+    ),
     ("operations.discharge", [0.6, 0.58], ep.TaskError, r"start must be before end"),
     ("operations.discharge", _DELETE, ep.TaskError, r"operations\.discharge is missing"),
     ("operations.loading", [0.1, 0.2], ep.TaskError, r"unknown operation\(s\) \['loading'\]"),
-    ("phases.transfer.swing.start", 0.28, ep.TaskError,
-     r"phases\.transfer\.swing = \[0.28, 0.56\] lies outside operations\.transfer"),
-    ("phases.return.swing.end", 1.5, ep.TaskError,
-     r"phases\.return\.swing = \[0.69, 1.5\] lies outside the cycle"),
-    ("phases.transfer.swing.end", float("nan"), ep.TaskError,
-     r"phases\.transfer\.swing\.end = nan is not a finite"),
+    (
+        "phases.transfer.swing.start",
+        0.28,
+        ep.TaskError,
+        r"phases\.transfer\.swing = \[0.28, 0.56\] lies outside operations\.transfer",
+    ),
+    (
+        "phases.return.swing.end",
+        1.5,
+        ep.TaskError,
+        r"phases\.return\.swing = \[0.69, 1.5\] lies outside the cycle",
+    ),
+    (
+        "phases.transfer.swing.end",
+        float("nan"),
+        ep.TaskError,
+        r"phases\.transfer\.swing\.end = nan is not a finite",
+    ),
     ("phases.transfer.swing.accel", 0.8, ep.TaskError, r"phases\.transfer\.swing: accel \+ decel"),
     ("phases.transfer.swing.accel", 0.0, ep.TaskError, r"phases\.transfer\.swing\.accel = 0 must"),
     ("phases.transfer.swing.begin", 0.3, ep.TaskError, r"unknown key phases\.transfer\.swing\.'b"),
-    ("phases.transfer.stick", {"start": 0.32, "end": 0.5}, ep.TaskError,
-     r"unknown segment 'stick' in \[phases\.transfer\]; valid: swing, boom, arm, bucket"),
-    ("phases.transfer.swing", _DELETE, ep.TaskError,
-     r"phases\.transfer\.swing is missing: the swing turns \+1\.5708 rad"),
-    ("phases.transfer.swing.end", 0.30, ep.TaskError, r"phases\.transfer\.swing: start 0.31 must"
-                                                      r" be before end 0.3"),
+    (
+        "phases.transfer.stick",
+        {"start": 0.32, "end": 0.5},
+        ep.TaskError,
+        r"unknown segment 'stick' in \[phases\.transfer\]; valid: swing, boom, arm, bucket",
+    ),
+    (
+        "phases.transfer.swing",
+        _DELETE,
+        ep.TaskError,
+        r"phases\.transfer\.swing is missing: the swing turns \+1\.5708 rad",
+    ),
+    (
+        "phases.transfer.swing.end",
+        0.30,
+        ep.TaskError,
+        r"phases\.transfer\.swing: start 0.31 must"
+        r" be before end 0.3",
+    ),
     ("name", 3, ep.TaskError, r"name = 3 must be a string"),
     ("dump", {}, ep.TaskError, r"unknown key 'dump'"),
 ]
 
 
-@pytest.mark.parametrize("path, value, error, message", BAD,
-                         ids=[f"{p}={v!r}"[:40] for p, v, *_ in BAD])
+@pytest.mark.parametrize(
+    "path, value, error, message", BAD, ids=[f"{p}={v!r}"[:40] for p, v, *_ in BAD]
+)
 def test_bad_task_input_raises_its_own_error(exc, path, value, error, message):
     data = copy.deepcopy(raw())
     _set(data, path, value)
@@ -312,7 +384,10 @@ def test_task_files_that_cannot_be_read(tmp_path):
     with pytest.raises(ep.TaskError, match="not valid TOML"):
         tk.load_task(bad)
     nan = tmp_path / "nan.toml"
-    nan.write_text((REPO / "tasks" / "default_cycle.toml").read_text().replace(
-        "cycle_s = 16.0", "cycle_s = nan"))
+    nan.write_text(
+        (REPO / "tasks" / "default_cycle.toml")
+        .read_text()
+        .replace("cycle_s = 16.0", "cycle_s = nan")
+    )
     with pytest.raises(ep.TaskError, match=r"nan\.toml: time\.cycle_s = nan is not a finite"):
         tk.load_task(nan)

@@ -30,8 +30,16 @@ from excavator_pin.viewer.scene import Viewer, export_html
 def synthetic_cycle(exc, n: int = 801, duration: float = 8.0) -> SimpleNamespace:
     """A cycle-like result (the fields the viewer reads): dig, lift and swing, dump, return."""
     t = np.linspace(0.0, duration, n)
-    keys = np.array([[0.0, -0.2, -1.0, -0.3], [0.0, -0.4, -2.0, -1.6], [0.0, 0.6, -1.6, -2.4],
-                     [1.6, 0.7, -1.2, -2.4], [1.6, 0.6, -0.9, 0.3], [0.0, -0.2, -1.0, -0.3]])
+    keys = np.array(
+        [
+            [0.0, -0.2, -1.0, -0.3],
+            [0.0, -0.4, -2.0, -1.6],
+            [0.0, 0.6, -1.6, -2.4],
+            [1.6, 0.7, -1.2, -2.4],
+            [1.6, 0.6, -0.9, 0.3],
+            [0.0, -0.2, -1.0, -0.3],
+        ]
+    )
     kt = np.array([0.0, 2.0, 3.0, 4.5, 5.5, 8.0]) * duration / 8.0
     q = np.column_stack([np.interp(t, kt, keys[:, j]) for j in range(4)])
     dig = t < kt[1]
@@ -41,8 +49,9 @@ def synthetic_cycle(exc, n: int = 801, duration: float = 8.0) -> SimpleNamespace
     m[t > kt[4]] = 0.0
     rng = np.random.default_rng(5)
     M = rng.normal(size=(n, 4)).cumsum(axis=0) * 1e4
-    return SimpleNamespace(t=t, q=q, W=W, Mw=np.zeros((n, 3)), m_payload=m, M_dynamic=M,
-                           M_static=0.8 * M, P=M * 0.1)
+    return SimpleNamespace(
+        t=t, q=q, W=W, Mw=np.zeros((n, 3)), m_payload=m, M_dynamic=M, M_static=0.8 * M, P=M * 0.1
+    )
 
 
 def commands(page: str) -> list[dict]:
@@ -115,8 +124,7 @@ def test_server_ends_when_its_python_is_killed():
         print(v._server.proc.pid, flush=True)
         os.kill(os.getpid(), signal.SIGKILL)
     """)
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == -9, res.stderr
     pid = int(res.stdout.split()[0])
     deadline = time.monotonic() + 15
@@ -132,8 +140,7 @@ def test_atexit_ends_a_viewer_left_open():
         v = Viewer(excavator_pin.load())
         print(v._server.proc.pid, flush=True)
     """)  # exits without close()
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert not alive(int(res.stdout.split()[0]))
 
@@ -142,10 +149,10 @@ def test_image_without_a_browser_fails_fast_and_leaves_the_viewer_usable(exc):
     with Viewer(exc) as viewer:
         with pytest.raises(ViewerError, match="no browser"):
             viewer.image(timeout=0.3)
-        viewer.show([0.3, 0.2, -1.0, -0.5])     # the connection still answers
+        viewer.show([0.3, 0.2, -1.0, -0.5])  # the connection still answers
         assert "excavatorPinCommands" in viewer.static_html()
         with pytest.raises(ViewerError, match="wedges"):
-            viewer._vis.wait()                     # meshcat's trap, disarmed
+            viewer._vis.wait()  # meshcat's trap, disarmed
 
 
 def test_pose_is_pinocchios_placements_and_camera_frames_the_machine(exc, tmp_path):
@@ -164,8 +171,9 @@ def test_pose_is_pinocchios_placements_and_camera_frames_the_machine(exc, tmp_pa
     for gid, geom in enumerate(exc.visual_model.geometryObjects):
         node = f"/meshcat/excavator/visuals/{geom.name}"
         sent = [c for c in cmds if c["type"] == "set_transform" and c["path"] == node][-1]
-        np.testing.assert_allclose(np.array(sent["matrix"]).reshape(4, 4).T,
-                                   gdata.oMg[gid].homogeneous, atol=1e-12)
+        np.testing.assert_allclose(
+            np.array(sent["matrix"]).reshape(4, 4).T, gdata.oMg[gid].homogeneous, atol=1e-12
+        )
         assert any(c["type"] == "set_object" and c["path"] == node for c in cmds)
         geom.geometry.computeLocalAABB()
         box = zip(geom.geometry.aabb_local.min_, geom.geometry.aabb_local.max_, strict=True)
@@ -173,12 +181,16 @@ def test_pose_is_pinocchios_placements_and_camera_frames_the_machine(exc, tmp_pa
             corners.append(gdata.oMg[gid].act(c))
     env = kin_envelope(exc, 0.0)  # the camera frames the working range too
     reach = np.column_stack([env.radius, np.zeros_like(env.radius), env.height])
-    points = np.vstack([corners, reach]) + shift[:3, 3]   # the scene as the camera sees it
-    cam = [c for c in cmds if c["type"] == "set_property"
-           and c["path"] == "/Cameras/default/rotated/<object>"][-1]["value"]
-    camera = np.array([cam[0], -cam[2], cam[1]])   # three.js (x, y, z) = world (x, z, -y)
-    camera_obj = [c for c in cmds if c["type"] == "set_object"
-                  and c["path"] == "/Cameras/default/rotated"][-1]["object"]["object"]
+    points = np.vstack([corners, reach]) + shift[:3, 3]  # the scene as the camera sees it
+    cam = [
+        c
+        for c in cmds
+        if c["type"] == "set_property" and c["path"] == "/Cameras/default/rotated/<object>"
+    ][-1]["value"]
+    camera = np.array([cam[0], -cam[2], cam[1]])  # three.js (x, y, z) = world (x, z, -y)
+    camera_obj = [
+        c for c in cmds if c["type"] == "set_object" and c["path"] == "/Cameras/default/rotated"
+    ][-1]["object"]["object"]
     assert camera[1] < points[:, 1].min() and abs(camera[0]) < 1e-12  # right side, level
     # every point inside the view cone (vertical fov, and the horizontal one at 4:3)
     rel = points - camera
@@ -222,11 +234,15 @@ def test_animation_replays_the_cycle_at_the_requested_rate(exc, cycle, animated)
     # the undercarriage never moves: not animated
     assert not any(path.endswith("undercarriage_0") for path, _ in tr)
     # tip path: the tip's positions, frame by frame
-    line = [c for c in cmds if c["type"] == "set_object"
-            and c["path"] == "/meshcat/excavator_pin/tip_path"][0]["object"]
+    line = [
+        c
+        for c in cmds
+        if c["type"] == "set_object" and c["path"] == "/meshcat/excavator_pin/tip_path"
+    ][0]["object"]
     assert line["object"]["type"] == "Line"
-    pts = np.frombuffer(line["geometries"][0]["data"]["attributes"]["position"]["array"].data,
-                        dtype=np.float32).reshape(-1, 3)
+    pts = np.frombuffer(
+        line["geometries"][0]["data"]["attributes"]["position"]["array"].data, dtype=np.float32
+    ).reshape(-1, 3)
     np.testing.assert_allclose(pts, tips, atol=1e-5)
     # force arrow: at the tip, along W, shaft length ∝ |W|, hidden where W = 0
     W = cycle.W[idx]
@@ -248,8 +264,9 @@ def test_animation_replays_the_cycle_at_the_requested_rate(exc, cycle, animated)
     pay = "/meshcat/excavator_pin/payload"
     s = np.array([k["value"][0] for k in tr[(pay, ".scale")]["keys"]])
     full = cycle.m_payload[idx] > 0
-    np.testing.assert_allclose(s[full] ** 3, cycle.m_payload[idx][full] / cycle.m_payload.max(),
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        s[full] ** 3, cycle.m_payload[idx][full] / cycle.m_payload.max(), rtol=1e-9
+    )
     assert [k["value"] for k in tr[(pay, ".visible")]["keys"]] == list(s > 1e-3)
 
 
@@ -259,21 +276,25 @@ def test_segments_coloured_by_their_moments_share(exc, cycle, animated):
     tr = tracks(commands(animated))
     idx = np.minimum(np.searchsorted(cycle.t, np.arange(161) / 20.0 - 1e-12), cycle.t.size - 1)
     cmap = colormaps["YlOrRd"]
-    for j, geom in ((1, "boom_link_1"), (2, "arm_link_0"), (3, "bucket_link_2"),
-                    (0, "upper_0")):
+    for j, geom in ((1, "boom_link_1"), (2, "arm_link_0"), (3, "bucket_link_2"), (0, "upper_0")):
         keys = tr[(f"/meshcat/excavator/visuals/{geom}/<object>", ".material.color")]["keys"]
         share = np.abs(cycle.M_dynamic[idx, j]) / np.abs(cycle.M_dynamic[:, j]).max()
-        np.testing.assert_allclose([k["value"] for k in keys],
-                                   [cmap(0.15 + 0.85 * s)[:3] for s in share], atol=1e-12)
+        np.testing.assert_allclose(
+            [k["value"] for k in keys], [cmap(0.15 + 0.85 * s)[:3] for s in share], atol=1e-12
+        )
     assert not any("undercarriage" in path for path, _ in tr)
 
 
 def test_envelope_drawn_in_the_digging_plane(exc, cycle, animated):
     cmds = commands(animated)
-    line = [c for c in cmds if c["type"] == "set_object"
-            and c["path"] == "/meshcat/excavator_pin/envelope"][0]["object"]
-    pts = np.frombuffer(line["geometries"][0]["data"]["attributes"]["position"]["array"].data,
-                        dtype=np.float32).reshape(-1, 3)
+    line = [
+        c
+        for c in cmds
+        if c["type"] == "set_object" and c["path"] == "/meshcat/excavator_pin/envelope"
+    ][0]["object"]
+    pts = np.frombuffer(
+        line["geometries"][0]["data"]["attributes"]["position"]["array"].data, dtype=np.float32
+    ).reshape(-1, 3)
     swing = cycle.q[np.argmax(np.linalg.norm(cycle.W, axis=1)), 0]
     env = kin_envelope(exc, swing)
     np.testing.assert_allclose(pts[:, 0], env.radius * np.cos(swing), atol=1e-5)
@@ -284,8 +305,8 @@ def test_envelope_drawn_in_the_digging_plane(exc, cycle, animated):
 def test_exported_page_is_self_contained_and_small(exc, cycle, tmp_path):
     page = export_html(exc, tmp_path / "cycle.html", cycle, fps=25.0).read_text()
     assert "<script src" not in page and "http" not in page.split("var viewer")[1]
-    assert "MeshCat.Viewer" in page       # meshcat's bundle inlined
-    assert len(page) < 4_000_000           # 8 s at 25 fps: a file one can mail
+    assert "MeshCat.Viewer" in page  # meshcat's bundle inlined
+    assert len(page) < 4_000_000  # 8 s at 25 fps: a file one can mail
 
 
 def test_notebook_output_embeds_the_page(exc):
@@ -296,15 +317,18 @@ def test_notebook_output_embeds_the_page(exc):
         assert f'src="{viewer.url}"' in viewer.notebook(live=True).data
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda v, c: v.show([0.0, 0.1, 0.2]), "4 finite angles"),
-    (lambda v, c: v.show([0.0, np.nan, 0.2, 0.0]), "4 finite angles"),
-    (lambda v, c: v.animate(c, fps=0), "fps"),
-    (lambda v, c: v.animate(c, colour_by="torque"), "M_dynamic, M_static, P"),
-    (lambda v, c: v.animate(SimpleNamespace(t=c.t, q=c.q[:, :3])), r"q \(N, 4\)"),
-    (lambda v, c: v.draw_envelope(np.zeros((5, 3))), r"\(M, 2\)"),
-    (lambda v, c: v.save_html("/nonexistent/dir/x.html"), "cannot write"),
-])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda v, c: v.show([0.0, 0.1, 0.2]), "4 finite angles"),
+        (lambda v, c: v.show([0.0, np.nan, 0.2, 0.0]), "4 finite angles"),
+        (lambda v, c: v.animate(c, fps=0), "fps"),
+        (lambda v, c: v.animate(c, colour_by="torque"), "M_dynamic, M_static, P"),
+        (lambda v, c: v.animate(SimpleNamespace(t=c.t, q=c.q[:, :3])), r"q \(N, 4\)"),
+        (lambda v, c: v.draw_envelope(np.zeros((5, 3))), r"\(M, 2\)"),
+        (lambda v, c: v.save_html("/nonexistent/dir/x.html"), "cannot write"),
+    ],
+)
 def test_bad_input_raises_viewer_error(exc, cycle, call, match):
     with Viewer(exc) as viewer, pytest.raises(ViewerError, match=match):
         call(viewer, cycle)
@@ -323,8 +347,11 @@ def servers_of(parent: int) -> list[int]:
             args = [a for a in open(f"/proc/{p}/cmdline").read().split("\0") if a]
         except OSError:
             continue
-        if args[-1:] == [str(parent)] and "meshcat.servers.zmqserver" in " ".join(args) \
-                and alive(int(p)):
+        if (
+            args[-1:] == [str(parent)]
+            and "meshcat.servers.zmqserver" in " ".join(args)
+            and alive(int(p))
+        ):
             found.append(int(p))
     return found
 
@@ -345,9 +372,15 @@ def test_users_urdf_with_roles_animates_like_the_default(exc, cycle, animated, u
     for geom in ("boom_link_0", "arm_link_1", "bucket_link_3", "upper_2"):
         for prop in (".position", ".quaternion"):
             key = (f"/meshcat/excavator/visuals/{geom}", prop)
-            np.testing.assert_allclose([k["value"] for k in mine[key]["keys"]],
-                                       [k["value"] for k in ref[key]["keys"]], atol=1e-9)
+            np.testing.assert_allclose(
+                [k["value"] for k in mine[key]["keys"]],
+                [k["value"] for k in ref[key]["keys"]],
+                atol=1e-9,
+            )
     for prop in (".position", ".quaternion"):
         key = ("/meshcat/excavator_pin/force", prop)
-        np.testing.assert_allclose([k["value"] for k in mine[key]["keys"]],
-                                   [k["value"] for k in ref[key]["keys"]], atol=1e-9)
+        np.testing.assert_allclose(
+            [k["value"] for k in mine[key]["keys"]],
+            [k["value"] for k in ref[key]["keys"]],
+            atol=1e-9,
+        )

@@ -30,22 +30,33 @@ def exc():
     return ep.load()
 
 
-TIP_LOADS = {"none": None, "world": WorldWrench((25e3, -8e3, 40e3), (1e3, 2e3, -3e3)),
-             "bucket": DiggingForce("bucket", 80e3), "arm": DiggingForce("arm", 55e3)}
+TIP_LOADS = {
+    "none": None,
+    "world": WorldWrench((25e3, -8e3, 40e3), (1e3, 2e3, -3e3)),
+    "bucket": DiggingForce("bucket", 80e3),
+    "arm": DiggingForce("arm", 55e3),
+}
 
 
 @pytest.fixture(scope="module")
 def loaded(exc):
     """A small sweep at two swing angles with a payload and a bucket digging force."""
-    return sweep(exc, resolution=(9, 8, 11), swing=(0.0, 0.9), payload=1100.0,
-                 tip_load=TIP_LOADS["bucket"], chunk_size=50)
+    return sweep(
+        exc,
+        resolution=(9, 8, 11),
+        swing=(0.0, 0.9),
+        payload=1100.0,
+        tip_load=TIP_LOADS["bucket"],
+        chunk_size=50,
+    )
 
 
 @pytest.mark.parametrize("tip", list(TIP_LOADS))
 @pytest.mark.parametrize("payload", [0.0, 900.0])
 def test_sweep_equals_per_pose_compute_static_torque(exc, tip, payload):
-    res = sweep(exc, resolution=(7, 6, 9), swing=(0.0, -1.2), payload=payload,
-                tip_load=TIP_LOADS[tip])
+    res = sweep(
+        exc, resolution=(7, 6, 9), swing=(0.0, -1.2), payload=payload, tip_load=TIP_LOADS[tip]
+    )
     rng = np.random.default_rng(42)
     pick = rng.choice(res.n_poses, size=60, replace=False)
     ref = static_moments_loop(exc, res.q[pick], payload=payload, tip_load=TIP_LOADS[tip])
@@ -67,16 +78,20 @@ def test_pinocchio_path_sweep_equals_fast_sweep(exc):
 
 def test_each_extreme_is_the_max_of_its_poses_and_reproduces_alone(exc, loaded):
     res = loaded
-    for ext, values, sign in ((res.M_max, res.M_static, 1), (res.M_min, res.M_static, -1),
-                              (res.support_max, res.support, 1),
-                              (res.support_min, res.support, -1)):
+    for ext, values, sign in (
+        (res.M_max, res.M_static, 1),
+        (res.M_min, res.M_static, -1),
+        (res.support_max, res.support, 1),
+        (res.support_min, res.support, -1),
+    ):
         best = np.argmax(sign * values, axis=0)
-        np.testing.assert_array_equal(ext.index, best)          # first occurrence wins
+        np.testing.assert_array_equal(ext.index, best)  # first occurrence wins
         np.testing.assert_array_equal(ext.value, values[best, np.arange(values.shape[1])])
-    for k in range(1, 4):                                       # pitch joints: evaluate alone
+    for k in range(1, 4):  # pitch joints: evaluate alone
         for ext in (res.M_max, res.M_min):
-            alone = static_moments_loop(exc, ext.q[k:k + 1], payload=res.payload,
-                                        tip_load=res.tip_load)
+            alone = static_moments_loop(
+                exc, ext.q[k : k + 1], payload=res.payload, tip_load=res.tip_load
+            )
             assert alone.M_static[0, k] == pytest.approx(ext.value[k], rel=RTOL)
             assert_rel(alone.tip[0], ext.tip[k])
             np.testing.assert_array_equal(ext.q[k], res.q[ext.index[k]])
@@ -98,8 +113,7 @@ def test_map_cells_agree_with_the_poses_in_them(loaded):
     assert row.min() >= 0 and col.min() >= 0
     assert row.max() < maps.count.shape[0] and col.max() < maps.count.shape[1]
     flat = row * maps.count.shape[1] + col
-    np.testing.assert_array_equal(np.bincount(flat, minlength=maps.count.size),
-                                  maps.count.ravel())
+    np.testing.assert_array_equal(np.bincount(flat, minlength=maps.count.size), maps.count.ravel())
     for cell in np.unique(flat)[::7]:
         inside = flat == cell
         r, c = divmod(cell, maps.count.shape[1])
@@ -121,21 +135,25 @@ def _radius(res):
 def test_streaming_is_exact_whatever_the_chunking(exc, loaded):
     """Chunk size and keep_poses change nothing beyond round-off (the swing moment is pure
     round-off here, and equal moments at two swing angles may swap their arg-max)."""
-    kw = dict(resolution=(9, 8, 11), swing=(0.0, 0.9), payload=1100.0,
-              tip_load=TIP_LOADS["bucket"])
-    for chunk, keep in ((7, False), (4096, False), (3, True)):    # 3 < 11: splits blocks
+    kw = dict(resolution=(9, 8, 11), swing=(0.0, 0.9), payload=1100.0, tip_load=TIP_LOADS["bucket"])
+    for chunk, keep in ((7, False), (4096, False), (3, True)):  # 3 < 11: splits blocks
         other = sweep(exc, chunk_size=chunk, keep_poses=keep, **kw)
-        for name, values in (("M_max", loaded.M_static), ("M_min", loaded.M_static),
-                             ("support_max", loaded.support), ("support_min", loaded.support),
-                             ("P_max", loaded.power)):
+        for name, values in (
+            ("M_max", loaded.M_static),
+            ("M_min", loaded.M_static),
+            ("support_max", loaded.support),
+            ("support_min", loaded.support),
+            ("P_max", loaded.power),
+        ):
             a, b = getattr(loaded, name), getattr(other, name)
             assert_rel(b.value, a.value)
             assert_rel(values[b.index, np.arange(len(b.index))], a.value)
         np.testing.assert_array_equal(other.reach.value, loaded.reach.value)
         np.testing.assert_array_equal(other.maps.count, loaded.maps.count)
         for name in ("M_max", "M_min"):
-            assert_rel(np.nan_to_num(getattr(other.maps, name)),
-                       np.nan_to_num(getattr(loaded.maps, name)))
+            assert_rel(
+                np.nan_to_num(getattr(other.maps, name)), np.nan_to_num(getattr(loaded.maps, name))
+            )
         assert (other.q is None) == (not keep)
     with pytest.raises(GridError, match="keep_poses"):
         sweep(exc, resolution=2, keep_poses=False).to_dataframe()
@@ -159,15 +177,19 @@ def test_reach_extremes_and_the_envelope_enclosing_every_tip(exc, loaded):
     assert _distance_to_polyline(pts[outside], poly).max(initial=0.0) <= 0.03
     assert res.reach.value[1] <= env.max_cutting_height + 1e-6
     assert res.reach.value[2] <= env.max_digging_depth + 1e-6
-    assert max(env.radius) == pytest.approx(res.reach.value[0], abs=0.3)   # coarse grid
+    assert max(env.radius) == pytest.approx(res.reach.value[0], abs=0.3)  # coarse grid
     assert max(env.height) == pytest.approx(res.reach.value[1], abs=0.3)
 
 
 def _distance_to_polyline(points, poly):
     a, b = poly[:-1], poly[1:]
     ab = b - a
-    t = np.clip(np.einsum("psi,si->ps", points[:, None, :] - a[None], ab)
-                / np.maximum(np.einsum("si,si->s", ab, ab), 1e-300), 0, 1)
+    t = np.clip(
+        np.einsum("psi,si->ps", points[:, None, :] - a[None], ab)
+        / np.maximum(np.einsum("si,si->s", ab, ab), 1e-300),
+        0,
+        1,
+    )
     nearest = a[None] + t[..., None] * ab[None]
     return np.sqrt(((points[:, None, :] - nearest) ** 2).sum(-1)).min(axis=1)
 
@@ -191,7 +213,7 @@ def test_grid_from_budget_fills_the_budget_with_one_step(exc, budget, swing):
     per = budget // len(swing)
     assert g.size <= budget and g.shape[0] == len(swing)
     counts = g.shape[1:]
-    for k in range(3):                  # no joint could take one more value
+    for k in range(3):  # no joint could take one more value
         more = list(counts)
         more[k] += 1
         assert math.prod(more) > per
@@ -200,34 +222,43 @@ def test_grid_from_budget_fills_the_budget_with_one_step(exc, budget, swing):
         assert max(steps) / min(steps) < 1.5
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(resolution=0), "resolution must be >= 1, got 0"),
-    (dict(resolution=-3), "got -3"),
-    (dict(resolution=2.5), "whole number"),
-    (dict(resolution=(4, 0, 4)), "arm resolution"),
-    (dict(resolution=(4, 4)), "one count per pitch joint"),
-    (dict(poses=0), "poses must be >= 1"),
-    (dict(poses=1, swing=(0.0, 1.0)), "fewer than the 2 swing angles"),
-    (dict(resolution=3, poses=30), "not both"),
-    (dict(ranges={"boom": (-2.0, 0.5)}), "outside the joint limits"),
-    (dict(ranges={"arm": (-1.0, -2.0)}), "lower -1 rad > upper -2"),
-    (dict(ranges={"bucket": (float("nan"), 0.0)}), "finite"),
-    (dict(ranges={"stick": (0.0, 1.0)}), "unknown joint 'stick'"),
-    (dict(swing=(float("nan"),)), "finite"),
-    (dict(swing=(4.0,)), "swing angle 4 rad is outside"),
-    (dict(swing=()), "non-empty"),
-    (dict(payload=-10.0), "payload must be finite and >= 0 kg, got -10"),
-    (dict(payload=float("nan")), "payload"),
-    (dict(cell=0.0), "cell"),
-    (dict(speeds=(1, -1, 1, 1)), "speeds"),
-    (dict(chunk_size=0), "chunk_size"),
-    (dict(tip_load="bucket"), "tip_load"),
-    (dict(resolution=5000), r"keeping the per-pose arrays of 125,000,000,000 poses needs .* "
-                            r"keep_poses=False"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(resolution=0), "resolution must be >= 1, got 0"),
+        (dict(resolution=-3), "got -3"),
+        (dict(resolution=2.5), "whole number"),
+        (dict(resolution=(4, 0, 4)), "arm resolution"),
+        (dict(resolution=(4, 4)), "one count per pitch joint"),
+        (dict(poses=0), "poses must be >= 1"),
+        (dict(poses=1, swing=(0.0, 1.0)), "fewer than the 2 swing angles"),
+        (dict(resolution=3, poses=30), "not both"),
+        (dict(ranges={"boom": (-2.0, 0.5)}), "outside the joint limits"),
+        (dict(ranges={"arm": (-1.0, -2.0)}), "lower -1 rad > upper -2"),
+        (dict(ranges={"bucket": (float("nan"), 0.0)}), "finite"),
+        (dict(ranges={"stick": (0.0, 1.0)}), "unknown joint 'stick'"),
+        (dict(swing=(float("nan"),)), "finite"),
+        (dict(swing=(4.0,)), "swing angle 4 rad is outside"),
+        (dict(swing=()), "non-empty"),
+        (dict(payload=-10.0), "payload must be finite and >= 0 kg, got -10"),
+        (dict(payload=float("nan")), "payload"),
+        (dict(cell=0.0), "cell"),
+        (dict(speeds=(1, -1, 1, 1)), "speeds"),
+        (dict(chunk_size=0), "chunk_size"),
+        (dict(tip_load="bucket"), "tip_load"),
+        (
+            dict(resolution=5000),
+            r"keeping the per-pose arrays of 125,000,000,000 poses needs .* "
+            r"keep_poses=False",
+        ),
+    ],
+)
 def test_bad_grids_raise_clear_grid_errors(exc, kwargs, match):
-    kwargs = {"resolution": 3, **kwargs} if "poses" not in kwargs and "resolution" not in \
-        kwargs else kwargs
+    kwargs = (
+        {"resolution": 3, **kwargs}
+        if "poses" not in kwargs and "resolution" not in kwargs
+        else kwargs
+    )
     with pytest.raises(GridError, match=match):
         sweep(exc, **kwargs)
 
@@ -251,8 +282,7 @@ def test_continuous_joint_grid_covers_one_turn(tmp_path):
     np.testing.assert_allclose(g.bucket, np.linspace(-np.pi, np.pi, 8, endpoint=False))
     res = sweep(exc, g, payload=300.0, tip_load=DiggingForce("bucket", 4e4))
     pick = np.arange(0, res.n_poses, 37)
-    ref = static_moments_loop(exc, res.q[pick], payload=300.0,
-                              tip_load=DiggingForce("bucket", 4e4))
+    ref = static_moments_loop(exc, res.q[pick], payload=300.0, tip_load=DiggingForce("bucket", 4e4))
     assert_rel(res.M_static[pick], ref.M_static)
 
 
@@ -280,16 +310,19 @@ def test_save_writes_the_contracted_files(tmp_path, loaded):
         np.testing.assert_array_equal(z["count"], res.maps.count)
     table = res.to_dataframe()
     assert len(table) == res.n_poses and "M_boom_N_m" in table
-    assert set(res.extremes_dataframe()["quantity"]) == {"M_static", "power", "support",
-                                                          "reach"}
+    assert set(res.extremes_dataframe()["quantity"]) == {"M_static", "power", "support", "reach"}
 
 
 def test_heat_maps_are_written(tmp_path, loaded):
     from excavator_pin.workspace.figures import moment_map_figure, save_moment_maps
 
     paths = save_moment_maps(loaded, tmp_path, dpi=60)
-    assert [p.name for p in paths] == ["boom_moment.png", "arm_moment.png", "bucket_moment.png",
-                                       "moments_overview.png"]
+    assert [p.name for p in paths] == [
+        "boom_moment.png",
+        "arm_moment.png",
+        "bucket_moment.png",
+        "moments_overview.png",
+    ]
     assert all(p.stat().st_size > 10_000 for p in paths)
     with pytest.raises(GridError, match="'stick'"):
         moment_map_figure(loaded, "stick")

@@ -50,11 +50,16 @@ def parse_roles(text: str | None) -> dict[str, str]:
 
 def add_model_args(parser: argparse.ArgumentParser) -> None:
     """The URDF positional argument (default: the shipped 16 t model) and ``--roles``."""
-    parser.add_argument("urdf", nargs="?", default=None,
-                        help="excavator URDF (default: the shipped 16 t model)")
-    parser.add_argument("--roles", default=None, metavar="ROLE=NAME,...",
-                        help="map roles onto the URDF, e.g. boom=boom_joint,tip=edge "
-                             f"(roles: {', '.join(DEFAULT_ROLES)})")
+    parser.add_argument(
+        "urdf", nargs="?", default=None, help="excavator URDF (default: the shipped 16 t model)"
+    )
+    parser.add_argument(
+        "--roles",
+        default=None,
+        metavar="ROLE=NAME,...",
+        help="map roles onto the URDF, e.g. boom=boom_joint,tip=edge "
+        f"(roles: {', '.join(DEFAULT_ROLES)})",
+    )
 
 
 def load_model(args: argparse.Namespace) -> Excavator:
@@ -119,8 +124,10 @@ def _remove(path: Path) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every sub-command registered."""
-    parser = _Parser(prog="excavator-pin",
-                     description="Driving moments and power of hydraulic excavators from a URDF.")
+    parser = _Parser(
+        prog="excavator-pin",
+        description="Driving moments and power of hydraulic excavators from a URDF.",
+    )
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"excavator-pin {__version__}")
@@ -177,4 +184,3 @@ def _main(argv: Sequence[str] | None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
-

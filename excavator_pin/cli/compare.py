@@ -19,18 +19,26 @@ _SELECTED = re.compile(r"^([^=:]+):(.*)$")
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "compare", help="run one task on several URDFs and compare their drives",
+        "compare",
+        help="run one task on several URDFs and compare their drives",
         description="Run the same task on several excavator URDFs and write DIR/compare.csv "
-                    "(one row per model and joint: model, joint, M_static_peak [N·m], "
-                    "M_dynamic_peak [N·m], P_peak [W], energy [J], then extras) and "
-                    "DIR/figures/ (moments, power, peaks, working ranges overlaid).")
+        "(one row per model and joint: model, joint, M_static_peak [N·m], "
+        "M_dynamic_peak [N·m], P_peak [W], energy [J], then extras) and "
+        "DIR/figures/ (moments, power, peaks, working ranges overlaid).",
+    )
     p.add_argument("urdf", nargs="+", help="excavator URDFs to compare")
-    p.add_argument("--task", default=None, metavar="TOML",
-                   help="task file (default: the shipped 16 t cycle)")
-    p.add_argument("--roles", action="append", default=[], metavar="SEL:ROLE=NAME,...",
-                   help="roles of one model: SEL is its 1-based position or its label, e.g. "
-                        "--roles 2:swing=slew,boom=boom_joint (repeat for more models; roles: "
-                        f"{', '.join(DEFAULT_ROLES)})")
+    p.add_argument(
+        "--task", default=None, metavar="TOML", help="task file (default: the shipped 16 t cycle)"
+    )
+    p.add_argument(
+        "--roles",
+        action="append",
+        default=[],
+        metavar="SEL:ROLE=NAME,...",
+        help="roles of one model: SEL is its 1-based position or its label, e.g. "
+        "--roles 2:swing=slew,boom=boom_joint (repeat for more models; roles: "
+        f"{', '.join(DEFAULT_ROLES)})",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(func=run)
 
@@ -52,19 +60,24 @@ def roles_per_model(items: list[str], labels: list[str]) -> dict[int, dict[str, 
     for item in items:
         m = _SELECTED.match(item)
         if not m:
-            raise CliError(f"--roles {item!r}: expected SEL:ROLE=NAME,... with SEL a model's "
-                           f"1-based position (1–{len(labels)}) or label ({', '.join(labels)})")
+            raise CliError(
+                f"--roles {item!r}: expected SEL:ROLE=NAME,... with SEL a model's "
+                f"1-based position (1–{len(labels)}) or label ({', '.join(labels)})"
+            )
         sel, spec = m.group(1).strip(), m.group(2)
         if sel.isdigit() and 1 <= int(sel) <= len(labels):
             k = int(sel) - 1
         elif sel in labels:
             k = labels.index(sel)
         else:
-            raise CliError(f"--roles {item!r}: no model {sel!r}; give a position 1–"
-                           f"{len(labels)} or a label: {', '.join(labels)}")
+            raise CliError(
+                f"--roles {item!r}: no model {sel!r}; give a position 1–"
+                f"{len(labels)} or a label: {', '.join(labels)}"
+            )
         if k in out:
-            raise CliError(f"--roles given twice for model {labels[k]!r}; give all its roles "
-                           f"in one --roles")
+            raise CliError(
+                f"--roles given twice for model {labels[k]!r}; give all its roles in one --roles"
+            )
         out[k] = parse_roles(spec)
     return out
 
@@ -75,21 +88,35 @@ def run(args) -> int:
     check_out(args.out)
     labels = labels_of(args.urdf)
     roles = roles_per_model(args.roles, labels)
-    models = {label: load(path, roles.get(k)) for k, (label, path)
-              in enumerate(zip(labels, args.urdf, strict=True))}
+    models = {
+        label: load(path, roles.get(k))
+        for k, (label, path) in enumerate(zip(labels, args.urdf, strict=True))
+    }
     runs = run_models(models, args.task)
     df = table(runs)
     with output_dir(args.out, ("compare.csv", "figures")) as tmp:
         save(runs, tmp)
     out = Path(args.out)
     print(f"wrote {out / 'compare.csv'} and {out / 'figures'}/")
-    show = df[["model", "joint", "M_static_peak", "M_dynamic_peak", "P_peak", "energy",
-               "status"]].copy()
-    for col, scale in (("M_static_peak", 1e-3), ("M_dynamic_peak", 1e-3), ("P_peak", 1e-3),
-                       ("energy", 1e-3)):
+    show = df[
+        ["model", "joint", "M_static_peak", "M_dynamic_peak", "P_peak", "energy", "status"]
+    ].copy()
+    for col, scale in (
+        ("M_static_peak", 1e-3),
+        ("M_dynamic_peak", 1e-3),
+        ("P_peak", 1e-3),
+        ("energy", 1e-3),
+    ):
         show[col] = (show[col] * scale).round(1)
-    show.columns = ["model", "joint", "M_static [kN·m]", "M_dynamic [kN·m]", "P [kW]",
-                    "energy [kJ]", "status"]
+    show.columns = [
+        "model",
+        "joint",
+        "M_static [kN·m]",
+        "M_dynamic [kN·m]",
+        "P [kW]",
+        "energy [kJ]",
+        "status",
+    ]
     print(show.to_string(index=False))
     for run_ in runs:
         if not run_.reachable:

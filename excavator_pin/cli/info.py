@@ -11,9 +11,12 @@ from . import add_model_args, load_model
 
 
 def register(sub) -> None:
-    p = sub.add_parser("info", help="print the segment table, total mass and joint limits",
-                       description="Print the paper's segment table L_i = {e, s, t, m, J} "
-                                   "(eq. 1), the total mass and the joint limits of a URDF.")
+    p = sub.add_parser(
+        "info",
+        help="print the segment table, total mass and joint limits",
+        description="Print the paper's segment table L_i = {e, s, t, m, J} "
+        "(eq. 1), the total mass and the joint limits of a URDF.",
+    )
     add_model_args(p)
     p.set_defaults(func=run)
 
@@ -28,18 +31,23 @@ def run(args) -> int:
     exc = load_model(args)
     print(f"model: {exc.path}")
     print(f"Pinocchio: nq = {exc.model.nq}, nv = {exc.model.nv}")
-    print("\nsegments, eq. (1), local frames: e axis, s to next joint [m], t to COM [m], "
-          "m [kg], J about COM [kg·m²]")
+    print(
+        "\nsegments, eq. (1), local frames: e axis, s to next joint [m], t to COM [m], "
+        "m [kg], J about COM [kg·m²]"
+    )
     for s in exc.segments():
         j = s.J
         print(f"  L{s.index} {s.name:<13} joint {s.joint:<14} m = {s.m:9.1f} kg")
         print(f"      e = {_vec(s.e)}   s = {_vec(s.s)}   t = {_vec(s.t)}")
-        print(f"      J = [[{j[0,0]:10.1f} {j[0,1]:10.1f} {j[0,2]:10.1f}]  "
-              f"[{j[1,1]:10.1f} {j[1,2]:10.1f}]  [{j[2,2]:10.1f}]]  (xx xy xz | yy yz | zz)")
+        print(
+            f"      J = [[{j[0, 0]:10.1f} {j[0, 1]:10.1f} {j[0, 2]:10.1f}]  "
+            f"[{j[1, 1]:10.1f} {j[1, 2]:10.1f}]  [{j[2, 2]:10.1f}]]  (xx xy xz | yy yz | zz)"
+        )
     print(f"\ntotal mass: {exc.total_mass:,.1f} kg")
     print("\njoint limits (role, URDF joint, lower [rad], upper [rad], speed [rad/s]):")
-    for role, name, lo, hi, v in zip(JOINT_ROLES, exc.joint_names, exc.lower, exc.upper,
-                                     exc.velocity_limit):
+    for role, name, lo, hi, v in zip(
+        JOINT_ROLES, exc.joint_names, exc.lower, exc.upper, exc.velocity_limit, strict=True
+    ):
         rng = "continuous" if math.isinf(lo) else f"{lo:+.4f}  {hi:+.4f}"
         print(f"  {role:<7} {name:<16} {rng:<18}  {v:.3f}")
     print("\nframes: " + ", ".join(f"{r} = {exc.roles[r]}" for r in ("tip", "payload")))

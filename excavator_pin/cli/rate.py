@@ -12,34 +12,62 @@ import math
 
 import numpy as np
 
-from ..model import kinematics as kin
-from ..drives.figures import (cylinder_figure, digging_force_figure, digging_force_map_figure,
-                        lift_chart_figure, lift_map_figure)
-from ..drives.iso6015 import iso6015
+from ..drives.figures import (
+    cylinder_figure,
+    digging_force_figure,
+    digging_force_map_figure,
+    lift_chart_figure,
+    lift_map_figure,
+)
 from ..drives.hydraulics import load_hydraulics
+from ..drives.iso6015 import iso6015
 from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
-from ..model.loader import JOINT_ROLES
 from ..drives.stability import segment_masses
+from ..model import kinematics as kin
+from ..model.loader import JOINT_ROLES
 from . import CliError, add_model_args, check_out, load_model, output_dir
 
 
 def register(sub) -> None:
-    p = sub.add_parser("rate", help="ISO 6015 digging forces and ISO 10567 lift chart",
-                       description="Rate an excavator like a brochure: ISO 6015 bucket and arm "
-                                   "digging forces (maximum over the poses, with the limit "
-                                   "that applies) and the ISO 10567 lift capacity chart, from "
-                                   "the URDF and its hydraulic sidecar.")
+    p = sub.add_parser(
+        "rate",
+        help="ISO 6015 digging forces and ISO 10567 lift chart",
+        description="Rate an excavator like a brochure: ISO 6015 bucket and arm "
+        "digging forces (maximum over the poses, with the limit "
+        "that applies) and the ISO 10567 lift capacity chart, from "
+        "the URDF and its hydraulic sidecar.",
+    )
     add_model_args(p)
-    p.add_argument("--hydraulics", default=None, metavar="TOML",
-                   help="hydraulic sidecar (default: <urdf stem>.hydraulics.toml beside it)")
-    p.add_argument("--out", default="out/rate", metavar="DIR",
-                   help="output folder [out/rate]: summary.json, lift_capacity.csv, figures/")
-    p.add_argument("--grid", default="25,25,65", metavar="NB,NA,NK",
-                   help="ISO 6015 pose grid: boom, arm, bucket angle counts [25,25,65]")
-    p.add_argument("--radii", default=",".join(map(str, DEFAULT_RADII)), metavar="R,...",
-                   help="lift chart load radii [m] [%(default)s]")
-    p.add_argument("--heights", default=",".join(map(str, DEFAULT_HEIGHTS)), metavar="H,...",
-                   help="lift chart load-point heights [m] [%(default)s]")
+    p.add_argument(
+        "--hydraulics",
+        default=None,
+        metavar="TOML",
+        help="hydraulic sidecar (default: <urdf stem>.hydraulics.toml beside it)",
+    )
+    p.add_argument(
+        "--out",
+        default="out/rate",
+        metavar="DIR",
+        help="output folder [out/rate]: summary.json, lift_capacity.csv, figures/",
+    )
+    p.add_argument(
+        "--grid",
+        default="25,25,65",
+        metavar="NB,NA,NK",
+        help="ISO 6015 pose grid: boom, arm, bucket angle counts [25,25,65]",
+    )
+    p.add_argument(
+        "--radii",
+        default=",".join(map(str, DEFAULT_RADII)),
+        metavar="R,...",
+        help="lift chart load radii [m] [%(default)s]",
+    )
+    p.add_argument(
+        "--heights",
+        default=",".join(map(str, DEFAULT_HEIGHTS)),
+        metavar="H,...",
+        help="lift chart load-point heights [m] [%(default)s]",
+    )
     p.set_defaults(func=run)
 
 
@@ -60,8 +88,9 @@ def _grid(text: str) -> tuple[int, int, int]:
     except ValueError:
         counts = ()
     if len(counts) != 3 or min(counts) < 1:
-        raise CliError(f"--grid {text!r}: give three counts >= 1, e.g. 25,25,65 (boom, arm, "
-                       f"bucket)")
+        raise CliError(
+            f"--grid {text!r}: give three counts >= 1, e.g. 25,25,65 (boom, arm, bucket)"
+        )
     return counts
 
 
@@ -78,8 +107,10 @@ def _clean(obj):
 
 
 def _print_chart(lc) -> None:
-    print("\nISO 10567 rated lift capacity [kg] at the bucket pivot "
-          "(front / side; * hydraulic limit, else tipping):")
+    print(
+        "\nISO 10567 rated lift capacity [kg] at the bucket pivot "
+        "(front / side; * hydraulic limit, else tipping):"
+    )
     head = "".join(f"{r:>17.1f} m" for r in lc.radius) + "     at max reach"
     print(f"  height [m]{head}")
     for i, h in enumerate(lc.height):
@@ -116,11 +147,15 @@ def run(args) -> int:
     print(f"model: {exc.path}\nhydraulics: {hyd.source}")
     print("\nISO 6015 digging forces at the cutting edge (maximum over the poses):")
     for tf in (bucket, arm):
-        pose = ", ".join(f"{r} {np.degrees(a):+.1f}°" for r, a in
-                         zip(JOINT_ROLES[1:], tf.max_pose[1:], strict=True))
-        print(f"  {tf.kind:<6} digging force {tf.max_force / 1e3:8.1f} kN   limit "
-              f"{tf.max_limit:<16} (cylinder alone at relief: {tf.hydraulic_max / 1e3:.1f} kN)"
-              f"   pose: {pose}")
+        pose = ", ".join(
+            f"{r} {np.degrees(a):+.1f}°"
+            for r, a in zip(JOINT_ROLES[1:], tf.max_pose[1:], strict=True)
+        )
+        print(
+            f"  {tf.kind:<6} digging force {tf.max_force / 1e3:8.1f} kN   limit "
+            f"{tf.max_limit:<16} (cylinder alone at relief: {tf.hydraulic_max / 1e3:.1f} kN)"
+            f"   pose: {pose}"
+        )
     lc = lift_capacity(exc, hyd, radii, heights)
     _print_chart(lc)
     fine = lift_capacity(exc, hyd, np.arange(1.0, 10.01, 0.25), np.arange(-7.0, 9.01, 0.25))
@@ -128,22 +163,31 @@ def run(args) -> int:
     boom_path = None
     if np.isfinite(pose[1]):
         p = kin.placements(kin.chain(exc), pose[None, :]).p[0]
-        boom_path = p[1:4][:, [0, 2]]          # boom pivot, arm pivot, bucket pivot (x, z)
+        boom_path = p[1:4][:, [0, 2]]  # boom pivot, arm pivot, bucket pivot (x, z)
     bucket_mass = float(segment_masses(exc)[0][4])
     summary = {
-        "model": str(exc.path), "hydraulics": hyd.source,
+        "model": str(exc.path),
+        "hydraulics": hyd.source,
         "iso6015_bucket_force_N": bucket.max_force,
         "iso6015_arm_force_N": arm.max_force,
-        "iso6015_bucket": bucket.summary(), "iso6015_arm": arm.summary(),
+        "iso6015_bucket": bucket.summary(),
+        "iso6015_arm": arm.summary(),
         "iso6015_grid": {"boom": grid[0], "arm": grid[1], "bucket": grid[2]},
         "lift_capacity": lc.table(),
         "bucket_mass_kg": bucket_mass,
-        "cylinders": {r: {"count": c.count, "bore_m": c.bore, "rod_diameter_m": c.rod_diameter,
-                          "retracted_length_m": c.retracted_length, "stroke_m": c.stroke,
-                          "relief_pressure_Pa": c.relief_pressure,
-                          "push_force_at_relief_N": c.force_limits()[1],
-                          "pull_force_at_relief_N": -c.force_limits()[0]}
-                      for r, c in hyd.cylinders.items()},
+        "cylinders": {
+            r: {
+                "count": c.count,
+                "bore_m": c.bore,
+                "rod_diameter_m": c.rod_diameter,
+                "retracted_length_m": c.retracted_length,
+                "stroke_m": c.stroke,
+                "relief_pressure_Pa": c.relief_pressure,
+                "push_force_at_relief_N": c.force_limits()[1],
+                "pull_force_at_relief_N": -c.force_limits()[0],
+            }
+            for r, c in hyd.cylinders.items()
+        },
         "swing_moment_at_relief_Nm": hyd.swing.max_moment(),
         "checks": problems,
     }
@@ -161,6 +205,5 @@ def run(args) -> int:
         }
         for fname, fig in figures.items():
             fig.savefig(figs / fname, dpi=120)
-    print(f"\nwrote {args.out}/summary.json, lift_capacity.csv, figures/ "
-          f"({', '.join(figures)})")
+    print(f"\nwrote {args.out}/summary.json, lift_capacity.csv, figures/ ({', '.join(figures)})")
     return 0

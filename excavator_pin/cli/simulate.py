@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..cycle.dynamics import CycleResult, cycle_table, simulate
+from ..cycle.task import compare_characters, load_task
 from ..model.kinematics import envelope
 from ..model.loader import Excavator
-from ..cycle.task import compare_characters, load_task
 from . import add_model_args, check_out, load_model, output_dir
 
 if TYPE_CHECKING:
@@ -23,19 +23,27 @@ OUTPUTS = ("cycle.csv", "summary.json", "figures")
 
 
 def register(sub) -> None:
-    p = sub.add_parser("simulate", help="simulate a digging cycle: moments, power, figures",
-                       description="Time-dynamic simulation of a digging cycle (the paper's "
-                                   "section 3): writes DIR/cycle.csv, DIR/summary.json and "
-                                   "DIR/figures/ (figure 2 a–d).")
+    p = sub.add_parser(
+        "simulate",
+        help="simulate a digging cycle: moments, power, figures",
+        description="Time-dynamic simulation of a digging cycle (the paper's "
+        "section 3): writes DIR/cycle.csv, DIR/summary.json and "
+        "DIR/figures/ (figure 2 a–d).",
+    )
     add_model_args(p)
-    p.add_argument("--task", default=None, metavar="TOML",
-                   help="task file (default: the shipped tasks/default_cycle.toml)")
+    p.add_argument(
+        "--task",
+        default=None,
+        metavar="TOML",
+        help="task file (default: the shipped tasks/default_cycle.toml)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(func=run)
 
 
-def extra_columns(exc: Excavator, result: CycleResult,
-                  drives: CycleDrives | None) -> dict[str, np.ndarray]:
+def extra_columns(
+    exc: Excavator, result: CycleResult, drives: CycleDrives | None
+) -> dict[str, np.ndarray]:
     """Columns appended to cycle.csv after the contract columns (name → (N,) array).
 
     The place for other modules' per-sample outputs (e.g. cylinder forces, pressures, flows,
@@ -48,8 +56,7 @@ def extra_columns(exc: Excavator, result: CycleResult,
     return drive_columns(drives)
 
 
-def extra_summary(exc: Excavator, result: CycleResult,
-                  drives: CycleDrives | None) -> dict:
+def extra_summary(exc: Excavator, result: CycleResult, drives: CycleDrives | None) -> dict:
     """Keys appended to summary.json after the cycle's own (see :func:`extra_columns`)."""
     from ..drives.cycle_drives import drive_summary
 
@@ -75,38 +82,53 @@ def run(args) -> int:
     result = simulate(exc, task)
     env = envelope(exc, task.dig.swing)
     characters = compare_characters(exc, task)
-    from ..drives.cycle_drives import cycle_drives, save_cycle_drive_figures
     from ..cycle.figures import save_cycle_figures
+    from ..drives.cycle_drives import cycle_drives, save_cycle_drive_figures
 
     drives = cycle_drives(exc, result)  # once, for the columns, the summary and the figures
     with output_dir(args.out, OUTPUTS) as tmp:
         table = cycle_table(result, extra_columns(exc, result, drives))
         table.to_csv(tmp / "cycle.csv", index=False, float_format="%.10g")
-        summary = {"model": str(exc.path), "task": task.source, "task_name": task.name,
-                   "joints": dict(zip(("swing", "boom", "arm", "bucket"), exc.joint_names,
-                                      strict=True)),
-                   **result.summary.to_dict(), **extra_summary(exc, result, drives)}
-        (tmp / "summary.json").write_text(json.dumps(_json_ready(summary), indent=2,
-                                                     ensure_ascii=False) + "\n",
-                                          encoding="utf-8")
+        summary = {
+            "model": str(exc.path),
+            "task": task.source,
+            "task_name": task.name,
+            "joints": dict(zip(("swing", "boom", "arm", "bucket"), exc.joint_names, strict=True)),
+            **result.summary.to_dict(),
+            **extra_summary(exc, result, drives),
+        }
+        (tmp / "summary.json").write_text(
+            json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n", encoding="utf-8"
+        )
         figures = save_cycle_figures(result, tmp / "figures", env, characters)
         figures += save_cycle_drive_figures(exc, drives, tmp / "figures")
     out = Path(args.out)
     s = result.summary
-    print(f"cycle: {s.cycle_time:g} s, {s.samples} samples, {s.profile} profile, "
-          f"{s.digging} digging")
-    print(f"cut: {s.cut['volume_bank_m3']:.3f} m³ bank = {s.cut['volume_loose_m3']:.3f} m³ "
-          f"loose, bucket fill {s.cut['fill']:.2f} ({s.cut['fill_check']})")
-    print("peak driving moments, static / dynamic [kN·m]: " + ", ".join(
-        f"{j} {(s.peak_static[j] or 0) / 1e3:.1f} / {(s.peak_dynamic[j] or 0) / 1e3:.1f}"
-        for j in s.peak_static))
+    print(
+        f"cycle: {s.cycle_time:g} s, {s.samples} samples, {s.profile} profile, {s.digging} digging"
+    )
+    print(
+        f"cut: {s.cut['volume_bank_m3']:.3f} m³ bank = {s.cut['volume_loose_m3']:.3f} m³ "
+        f"loose, bucket fill {s.cut['fill']:.2f} ({s.cut['fill_check']})"
+    )
+    print(
+        "peak driving moments, static / dynamic [kN·m]: "
+        + ", ".join(
+            f"{j} {(s.peak_static[j] or 0) / 1e3:.1f} / {(s.peak_dynamic[j] or 0) / 1e3:.1f}"
+            for j in s.peak_static
+        )
+    )
     e = s.to_dict()["energy_total_J"]
-    print(f"energy per cycle: {e['positive'] / 1e3:.1f} kJ supplied, "
-          f"{e['regenerative'] / 1e3:.1f} kJ regenerative")
+    print(
+        f"energy per cycle: {e['positive'] / 1e3:.1f} kJ supplied, "
+        f"{e['regenerative'] / 1e3:.1f} kJ regenerative"
+    )
     for w in s.warnings:
         print(f"warning: {w}")
     if summary.get("drives_note"):
         print(f"note: {summary['drives_note']}")
-    print(f"results: {out / 'cycle.csv'}, {out / 'summary.json'}, "
-          f"{out / 'figures'}/ ({len(figures)} figures)")
+    print(
+        f"results: {out / 'cycle.csv'}, {out / 'summary.json'}, "
+        f"{out / 'figures'}/ ({len(figures)} figures)"
+    )
     return 0

@@ -17,32 +17,47 @@ from . import CliError, add_model_args, check_out, load_model, output_dir
 
 OUTPUTS = ("workspace.npz", "summary.json", "maps.npz", "stability_map.npz", "figures")
 
-_TIP_HELP = ("soil load on the bucket tip: FX,FY,FZ [N] or FX,FY,FZ,MX,MY,MZ [N, N·m] a fixed "
-             "world-frame wrench; or bucket:F / arm:F a digging force F [N] opposing the tip's "
-             "motion when that joint alone digs (bucket curling, arm pulling in); write "
-             "--tip-force=-5e4,0,0 when it starts with a minus")
+_TIP_HELP = (
+    "soil load on the bucket tip: FX,FY,FZ [N] or FX,FY,FZ,MX,MY,MZ [N, N·m] a fixed "
+    "world-frame wrench; or bucket:F / arm:F a digging force F [N] opposing the tip's "
+    "motion when that joint alone digs (bucket curling, arm pulling in); write "
+    "--tip-force=-5e4,0,0 when it starts with a minus"
+)
 
 
 def register(sub) -> None:
-    p = sub.add_parser("sweep", help="static driving moments over the whole working area",
-                       description="The paper's space-static simulation: a grid over the boom, "
-                                   "arm and bucket angles within the joint limits; static "
-                                   "driving moments, power at nominal speeds, support reaction; "
-                                   "extremes, heat maps over the working area.")
+    p = sub.add_parser(
+        "sweep",
+        help="static driving moments over the whole working area",
+        description="The paper's space-static simulation: a grid over the boom, "
+        "arm and bucket angles within the joint limits; static "
+        "driving moments, power at nominal speeds, support reaction; "
+        "extremes, heat maps over the working area.",
+    )
     add_model_args(p)
     grid = p.add_mutually_exclusive_group()
-    grid.add_argument("--resolution", metavar="N",
-                      help=f"N values per pitch joint, N³ poses per swing angle "
-                           f"(default {DEFAULT_RESOLUTION})")
+    grid.add_argument(
+        "--resolution",
+        metavar="N",
+        help=f"N values per pitch joint, N³ poses per swing angle (default {DEFAULT_RESOLUTION})",
+    )
     grid.add_argument("--poses", metavar="N", help="a total pose budget, spread over the joints")
-    p.add_argument("--swing", metavar="ANGLES", default="0",
-                   help="swing angles [rad]: a comma list (0,0.785) or START:STOP:COUNT "
-                        "(default 0); write --swing=-1:1:5 when the list starts with a minus")
-    p.add_argument("--payload", metavar="KG", default="0",
-                   help="payload mass in the bucket [kg] (default 0)")
+    p.add_argument(
+        "--swing",
+        metavar="ANGLES",
+        default="0",
+        help="swing angles [rad]: a comma list (0,0.785) or START:STOP:COUNT "
+        "(default 0); write --swing=-1:1:5 when the list starts with a minus",
+    )
+    p.add_argument(
+        "--payload", metavar="KG", default="0", help="payload mass in the bucket [kg] (default 0)"
+    )
     p.add_argument("--tip-force", metavar="LOAD", default=None, help=_TIP_HELP)
-    p.add_argument("--no-poses", action="store_true",
-                   help="do not keep or write the per-pose arrays (for huge sweeps)")
+    p.add_argument(
+        "--no-poses",
+        action="store_true",
+        help="do not keep or write the per-pose arrays (for huge sweeps)",
+    )
     p.add_argument("--out", metavar="DIR", required=True, help="output folder")
     p.set_defaults(func=run)
 
@@ -91,16 +106,19 @@ def parse_tip_force(text: str | None) -> WorldWrench | DiggingForce | None:
         joint, _, value = text.partition(":")
         joint = joint.strip()
         if joint not in DIGGING_JOINTS:
-            raise CliError(f"--tip-force: digging joint {joint!r} is not one of "
-                           f"{', '.join(DIGGING_JOINTS)}")
+            raise CliError(
+                f"--tip-force: digging joint {joint!r} is not one of {', '.join(DIGGING_JOINTS)}"
+            )
         return DiggingForce(joint, _number(value, "--tip-force"))
     values = [_number(x, "--tip-force") for x in text.split(",")]
     if len(values) == 3:
         return WorldWrench(values)
     if len(values) == 6:
         return WorldWrench(values[:3], values[3:])
-    raise CliError(f"--tip-force: {text!r} needs FX,FY,FZ or FX,FY,FZ,MX,MY,MZ (3 or 6 "
-                   f"numbers, got {len(values)}), or bucket:F / arm:F")
+    raise CliError(
+        f"--tip-force: {text!r} needs FX,FY,FZ or FX,FY,FZ,MX,MY,MZ (3 or 6 "
+        f"numbers, got {len(values)}), or bucket:F / arm:F"
+    )
 
 
 def run(args) -> int:
@@ -111,8 +129,15 @@ def run(args) -> int:
     payload = _number(args.payload, "--payload")
     tip_load = parse_tip_force(args.tip_force)
     exc = load_model(args)
-    result = sweep(exc, resolution=resolution, poses=poses, swing=swing, payload=payload,
-                   tip_load=tip_load, keep_poses=not args.no_poses)
+    result = sweep(
+        exc,
+        resolution=resolution,
+        poses=poses,
+        swing=swing,
+        payload=payload,
+        tip_load=tip_load,
+        keep_poses=not args.no_poses,
+    )
     from ..drives.stability_map import add_sweep_stability
     from ..workspace.figures import save_moment_maps
 

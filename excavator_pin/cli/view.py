@@ -14,21 +14,30 @@ from . import CliError, add_model_args, load_model
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "view", help="animate the task's digging cycle in meshcat (live, or --html FILE)",
+        "view",
+        help="animate the task's digging cycle in meshcat (live, or --html FILE)",
         description="Simulate the task's digging cycle and animate it in meshcat: the machine, "
-                    "the bucket-tip path, the digging-resistance arrow, the payload and the "
-                    "working-range envelope. With --html FILE, write a self-contained page "
-                    "(opens offline; FILE#t=SECONDS opens it at that time) and exit; without "
-                    "it, serve the live viewer, print its URL and run until Ctrl-C.")
+        "the bucket-tip path, the digging-resistance arrow, the payload and the "
+        "working-range envelope. With --html FILE, write a self-contained page "
+        "(opens offline; FILE#t=SECONDS opens it at that time) and exit; without "
+        "it, serve the live viewer, print its URL and run until Ctrl-C.",
+    )
     add_model_args(p)
-    p.add_argument("--task", default=None, metavar="TOML",
-                   help="task file (default: the shipped 16 t cycle)")
-    p.add_argument("--html", default=None, metavar="FILE",
-                   help="write the animated scene to FILE and exit")
-    p.add_argument("--fps", type=float, default=25.0,
-                   help="animation frames per second [1/s] (default 25)")
-    p.add_argument("--colour-by", default=None, choices=COLOUR_BY,
-                   help="colour each segment by its joint's |value| / peak")
+    p.add_argument(
+        "--task", default=None, metavar="TOML", help="task file (default: the shipped 16 t cycle)"
+    )
+    p.add_argument(
+        "--html", default=None, metavar="FILE", help="write the animated scene to FILE and exit"
+    )
+    p.add_argument(
+        "--fps", type=float, default=25.0, help="animation frames per second [1/s] (default 25)"
+    )
+    p.add_argument(
+        "--colour-by",
+        default=None,
+        choices=COLOUR_BY,
+        help="colour each segment by its joint's |value| / peak",
+    )
     p.set_defaults(func=run)
 
 
@@ -43,14 +52,18 @@ def _animated(viewer: Viewer, exc, args) -> None:
 def run(args) -> int:
     if not args.fps > 0:
         raise CliError(f"--fps {args.fps}: must be > 0 frames per second")
-    if args.html is not None:                # checked before the server starts
+    if args.html is not None:  # checked before the server starts
         html = Path(args.html)
         if html.is_dir():
-            raise CliError(f"--html {html}: cannot write the scene there: it is a directory; "
-                           f"give a file name such as {html / 'cycle.html'}")
+            raise CliError(
+                f"--html {html}: cannot write the scene there: it is a directory; "
+                f"give a file name such as {html / 'cycle.html'}"
+            )
         if not html.parent.is_dir():
-            raise CliError(f"--html {html}: cannot write the scene there: {html.parent} is "
-                           f"not an existing directory")
+            raise CliError(
+                f"--html {html}: cannot write the scene there: {html.parent} is "
+                f"not an existing directory"
+            )
     exc = load_model(args)
     if args.html is not None:
         with Viewer(exc) as viewer:

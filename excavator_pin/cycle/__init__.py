@@ -14,5 +14,13 @@ from .dynamics import CycleResult, CycleSummary, simulate
 from .soil import Soil
 from .task import Task, compare_characters, load_task, trajectory
 
-__all__ = ["CycleResult", "CycleSummary", "Soil", "Task", "compare_characters", "load_task",
-           "simulate", "trajectory"]
+__all__ = [
+    "CycleResult",
+    "CycleSummary",
+    "Soil",
+    "Task",
+    "compare_characters",
+    "load_task",
+    "simulate",
+    "trajectory",
+]

@@ -33,8 +33,8 @@ import pandas as pd
 import pinocchio as pin
 
 from .._repr import compact_repr
-from ..model import kinematics as kin
 from ..errors import TaskError
+from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES, Excavator
 from .soil import Resistance, bucket_width, resistance
 from .task import Task, Trajectory, load_task, trajectory
@@ -44,26 +44,41 @@ __all__ = ["CYCLE_COLUMNS", "CycleResult", "CycleSummary", "cycle_table", "simul
 #: Columns of cycle.csv (the contract), in order; J = swing, boom, arm, bucket.
 CYCLE_COLUMNS: tuple[str, ...] = (
     ("t",)
-    + tuple(f"{k}_{j}" for k in ("q", "dq", "ddq", "M_static", "M_dynamic", "P")
-            for j in JOINT_ROLES)
-    + ("W_x", "W_y", "W_z", "Mw_x", "Mw_y", "Mw_z", "m_payload",
-       "F_base_x", "F_base_y", "F_base_z", "M_base_x", "M_base_y", "M_base_z")
+    + tuple(
+        f"{k}_{j}" for k in ("q", "dq", "ddq", "M_static", "M_dynamic", "P") for j in JOINT_ROLES
+    )
+    + (
+        "W_x",
+        "W_y",
+        "W_z",
+        "Mw_x",
+        "Mw_y",
+        "Mw_z",
+        "m_payload",
+        "F_base_x",
+        "F_base_y",
+        "F_base_z",
+        "M_base_x",
+        "M_base_y",
+        "M_base_z",
+    )
 )
 
 
 # -- the lumped chain ---------------------------------------------------------------------
+
 
 @dataclass(frozen=True, eq=False)
 class _Bodies:
     """Mass [kg], centre of mass [m] and inertia about it [kg·m²] of the base and of the four
     role segments (each in its joint's axis frame, see kinematics), and gravity [m/s²]."""
 
-    m: np.ndarray          # (4,)
-    c: np.ndarray          # (4, 3)
-    inertia: np.ndarray    # (4, 3, 3)
+    m: np.ndarray  # (4,)
+    c: np.ndarray  # (4, 3)
+    inertia: np.ndarray  # (4, 3, 3)
     m_base: float
-    c_base: np.ndarray     # (3,) world
-    g: np.ndarray          # (3,)
+    c_base: np.ndarray  # (3,) world
+    g: np.ndarray  # (3,)
 
 
 _BODIES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -91,14 +106,20 @@ def _bodies(exc: Excavator) -> _Bodies:
     c = np.array([ch.C[i].T @ lumped[i + 1].lever for i in range(4)])
     inertia = np.array([ch.C[i].T @ lumped[i + 1].inertia @ ch.C[i] for i in range(4)])
     base = lumped[0]
-    out = _Bodies(m=m, c=c, inertia=inertia, m_base=float(base.mass),
-                  c_base=np.array(data.oMi[exc.base_joint].act(base.lever)),
-                  g=np.array(model.gravity.linear))
+    out = _Bodies(
+        m=m,
+        c=c,
+        inertia=inertia,
+        m_base=float(base.mass),
+        c_base=np.array(data.oMi[exc.base_joint].act(base.lever)),
+        g=np.array(model.gravity.linear),
+    )
     _BODIES[exc] = out
     return out
 
 
 # -- vectorised Newton–Euler in component-major arrays (..., 3, N) -------------------------
+
 
 def _cross(a, b):
     """a × b for arrays (..., 3, N) (components on axis −2)."""
@@ -171,8 +192,9 @@ def _kinematics(ch, q, dq) -> _Kinematics:
             vO[j] = vO[j - 1] + _cross(w[j - 1], p[j] - p[j - 1])
     v_tip = vO[3] + _cross(w[3], tip - p[3])
     v_pay = vO[3] + _cross(w[3], payload - p[3])
-    return _Kinematics(R=R, p=p, z=z, w=w, vO=vO, tip=tip, payload=payload, v_tip=v_tip,
-                       v_payload=v_pay)
+    return _Kinematics(
+        R=R, p=p, z=z, w=w, vO=vO, tip=tip, payload=payload, v_tip=v_tip, v_payload=v_pay
+    )
 
 
 def _newton_euler(b: _Bodies, k: _Kinematics, dq, ddq, m_pay, W, Mw, motion: bool):
@@ -185,7 +207,7 @@ def _newton_euler(b: _Bodies, k: _Kinematics, dq, ddq, m_pay, W, Mw, motion: boo
     ns = k.p.shape[-1]
     g = b.g[:, None]
     F = np.empty((4, 3, ns))
-    L = np.empty((4, 3, ns))        # moment of segment i's loads about the world origin
+    L = np.empty((4, 3, ns))  # moment of segment i's loads about the world origin
     e_kin = np.zeros(ns)
     e_pot = np.full(ns, -b.m_base * float(b.g @ b.c_base))
     dp = k.payload - k.p[3]
@@ -200,14 +222,14 @@ def _newton_euler(b: _Bodies, k: _Kinematics, dq, ddq, m_pay, W, Mw, motion: boo
         com = k.p[j] + d
         e_pot -= b.m[j] * _dot(g, com)
         if motion:
-            if j > 0:                                                # eqs. (5), (7)
+            if j > 0:  # eqs. (5), (7)
                 wp, r = k.w[j - 1], k.p[j] - k.p[j - 1]
                 aO = aO + _cross(alpha, r) + _cross(wp, _cross(wp, r))
                 alpha = alpha + z * ddq[j] + _cross(wp, z * dq[j])
             else:
                 alpha = z * ddq[0]
             a_c = aO + _cross(alpha, d) + _cross(w, _cross(w, d))
-            F[j] = b.m[j] * (a_c - g)                                # −eq. (8)
+            F[j] = b.m[j] * (a_c - g)  # −eq. (8)
             w_loc = _rot_t(R, w)
             Iw = _const(b.inertia[j], w_loc)
             N = _rot(R, _const(b.inertia[j], _rot_t(R, alpha)) + _cross(w_loc, Iw))  # −eq. (9)
@@ -245,9 +267,12 @@ def _newton_euler(b: _Bodies, k: _Kinematics, dq, ddq, m_pay, W, Mw, motion: boo
 
 # -- results ------------------------------------------------------------------------------
 
+
 def _per_joint(values) -> dict[str, float]:
-    return {j: (None if not math.isfinite(v) else float(v)) for j, v in zip(JOINT_ROLES, values,
-                                                                              strict=True)}
+    return {
+        j: (None if not math.isfinite(v) else float(v))
+        for j, v in zip(JOINT_ROLES, values, strict=True)
+    }
 
 
 @dataclass(frozen=True)
@@ -289,12 +314,17 @@ class CycleSummary:
 
     def to_dict(self) -> dict:
         """JSON-ready dict with units in the keys (``summary.json``)."""
-        tot = {"positive": sum(self.energy_positive.values()),
-               "regenerative": sum(self.energy_regenerative.values()),
-               "net": sum(self.energy_net.values())}
+        tot = {
+            "positive": sum(self.energy_positive.values()),
+            "regenerative": sum(self.energy_regenerative.values()),
+            "net": sum(self.energy_net.values()),
+        }
         return {
-            "cycle_time_s": self.cycle_time, "samples": self.samples, "rate_hz": self.rate,
-            "profile": self.profile, "digging_kinematics": self.digging,
+            "cycle_time_s": self.cycle_time,
+            "samples": self.samples,
+            "rate_hz": self.rate,
+            "profile": self.profile,
+            "digging_kinematics": self.digging,
             "operations_s": {k: list(v) for k, v in self.operations.items()},
             "peak_moment_static_Nm": dict(self.peak_static),
             "peak_moment_dynamic_Nm": dict(self.peak_dynamic),
@@ -366,14 +396,18 @@ class CycleResult:
         return cycle_table(self)
 
 
-def cycle_table(result: CycleResult, extra: Mapping[str, np.ndarray] | None = None
-                ) -> pd.DataFrame:
+def cycle_table(result: CycleResult, extra: Mapping[str, np.ndarray] | None = None) -> pd.DataFrame:
     """The cycle.csv table: the contract columns :data:`CYCLE_COLUMNS`, then ``extra``
     columns (name → (N,) array) in their given order (e.g. hydraulics adds F_cyl_J …)."""
     cols: dict[str, np.ndarray] = {"t": result.t}
-    for name, arr in (("q", result.q), ("dq", result.dq), ("ddq", result.ddq),
-                      ("M_static", result.M_static), ("M_dynamic", result.M_dynamic),
-                      ("P", result.P)):
+    for name, arr in (
+        ("q", result.q),
+        ("dq", result.dq),
+        ("ddq", result.ddq),
+        ("M_static", result.M_static),
+        ("M_dynamic", result.M_dynamic),
+        ("P", result.P),
+    ):
         for i, j in enumerate(JOINT_ROLES):
             cols[f"{name}_{j}"] = arr[:, i]
     for name, arr in (("W", result.W), ("Mw", result.Mw)):
@@ -388,8 +422,9 @@ def cycle_table(result: CycleResult, extra: Mapping[str, np.ndarray] | None = No
             raise ValueError(f"extra column {name!r} clashes with a contract column")
         arr = np.asarray(arr)
         if arr.shape != result.t.shape:
-            raise ValueError(f"extra column {name!r} has shape {arr.shape}, expected "
-                             f"{result.t.shape}")
+            raise ValueError(
+                f"extra column {name!r} has shape {arr.shape}, expected {result.t.shape}"
+            )
         cols[name] = arr
     return pd.DataFrame(cols)
 
@@ -415,36 +450,61 @@ def _summary(exc, traj, M_s, M_d, P, res: Resistance, task: Task, depth_max) -> 
     bank = float(res.volume[-1])
     loose = bank * soil.loosening
     fill = loose / soil.bucket_volume
-    status = ("underfilled" if fill < soil.fill_min else
-              "overfilled" if fill > soil.fill_max else "ok")
+    status = (
+        "underfilled" if fill < soil.fill_min else "overfilled" if fill > soil.fill_max else "ok"
+    )
     warnings = []
     if status != "ok":
-        warnings.append(f"the cut fills the bucket to {fill:.2f} of its {soil.bucket_volume:g} "
-                        f"m³ ({status}; band [{soil.fill_min:g}, {soil.fill_max:g}])")
+        warnings.append(
+            f"the cut fills the bucket to {fill:.2f} of its {soil.bucket_volume:g} "
+            f"m³ ({status}; band [{soil.fill_min:g}, {soil.fill_max:g}])"
+        )
     peak_rate = np.abs(traj.dq.T).max(axis=1)
     for j, r, lim in zip(JOINT_ROLES, peak_rate, exc.velocity_limit, strict=True):
         if math.isfinite(lim) and r > lim:
-            warnings.append(f"the {j} turns at up to {r:.3f} rad/s, above its URDF velocity "
-                            f"limit {lim:.3f} rad/s")
+            warnings.append(
+                f"the {j} turns at up to {r:.3f} rad/s, above its URDF velocity "
+                f"limit {lim:.3f} rad/s"
+            )
     env = kin.envelope(exc, task.dig.swing)
-    cut = {"width_m": res.width, "volume_bank_m3": bank, "volume_loose_m3": loose,
-           "bucket_volume_m3": soil.bucket_volume, "fill": fill, "fill_check": status,
-           "fill_band": [soil.fill_min, soil.fill_max],
-           "max_thickness_m": float(res.h.max()), "max_depth_m": depth_max,
-           "payload_max_kg": float(res.m_payload.max()),
-           "peak_resistance_N": float(np.linalg.norm(res.W, axis=1).max()),
-           "k_Pa": soil.k, "xi": soil.xi}
+    cut = {
+        "width_m": res.width,
+        "volume_bank_m3": bank,
+        "volume_loose_m3": loose,
+        "bucket_volume_m3": soil.bucket_volume,
+        "fill": fill,
+        "fill_check": status,
+        "fill_band": [soil.fill_min, soil.fill_max],
+        "max_thickness_m": float(res.h.max()),
+        "max_depth_m": depth_max,
+        "payload_max_kg": float(res.m_payload.max()),
+        "peak_resistance_N": float(np.linalg.norm(res.W, axis=1).max()),
+        "k_Pa": soil.k,
+        "xi": soil.xi,
+    }
     return CycleSummary(
-        cycle_time=traj.cycle_time, samples=len(t), rate=traj.rate, profile=traj.profile,
-        digging=task.dig.kinematics, peak_static=_per_joint(ps), peak_dynamic=_per_joint(pd_),
-        dynamic_factor=_per_joint(factor), peak_power=_per_joint(np.abs(P).max(axis=1)),
+        cycle_time=traj.cycle_time,
+        samples=len(t),
+        rate=traj.rate,
+        profile=traj.profile,
+        digging=task.dig.kinematics,
+        peak_static=_per_joint(ps),
+        peak_dynamic=_per_joint(pd_),
+        dynamic_factor=_per_joint(factor),
+        peak_power=_per_joint(np.abs(P).max(axis=1)),
         peak_power_positive=_per_joint(P.max(axis=1)),
         peak_power_regenerative=_per_joint(P.min(axis=1)),
-        energy_positive=_per_joint(e_pos), energy_regenerative=_per_joint(e_neg),
-        energy_net=_per_joint(np.add(e_pos, e_neg)), peak_rate=_per_joint(peak_rate),
+        energy_positive=_per_joint(e_pos),
+        energy_regenerative=_per_joint(e_neg),
+        energy_net=_per_joint(np.add(e_pos, e_neg)),
+        peak_rate=_per_joint(peak_rate),
         velocity_limit=_per_joint(exc.velocity_limit),
-        resistance_work=_integral(res.power, t), cut=cut, envelope=env.to_dict(),
-        operations=dict(traj.operations), warnings=tuple(warnings))
+        resistance_work=_integral(res.power, t),
+        cut=cut,
+        envelope=env.to_dict(),
+        operations=dict(traj.operations),
+        warnings=tuple(warnings),
+    )
 
 
 def simulate(excavator: Excavator, task: Task | str | Path | None = None) -> CycleResult:
@@ -455,8 +515,7 @@ def simulate(excavator: Excavator, task: Task | str | Path | None = None) -> Cyc
     if task is None or isinstance(task, (str, Path)):
         task = load_task(task)
     elif not isinstance(task, Task):
-        raise TaskError(f"task must be a Task, a TOML file path or None, got "
-                        f"{type(task).__name__}")
+        raise TaskError(f"task must be a Task, a TOML file path or None, got {type(task).__name__}")
     traj = trajectory(excavator, task)
     return simulate_trajectory(excavator, traj)
 
@@ -472,10 +531,18 @@ def simulate_trajectory(excavator: Excavator, traj: Trajectory) -> CycleResult:
     f = ch.sign * np.array([k.z[1][1], -k.z[1][0], np.zeros_like(k.z[1][0])])
     f /= np.sqrt(f[0] ** 2 + f[1] ** 2)
     width = task.soil.width if task.soil.width is not None else bucket_width(excavator)
-    res = resistance(task.soil, t=traj.t, tip=k.tip.T, tip_velocity=k.v_tip.T,
-                     omega=k.w[3].T, forward=f.T, digging=traj.mask("digging"),
-                     surface_height=task.dig.surface_height,
-                     discharge=traj.progress("discharge", "bucket"), width=width)
+    res = resistance(
+        task.soil,
+        t=traj.t,
+        tip=k.tip.T,
+        tip_velocity=k.v_tip.T,
+        omega=k.w[3].T,
+        forward=f.T,
+        digging=traj.mask("digging"),
+        surface_height=task.dig.surface_height,
+        discharge=traj.progress("discharge", "bucket"),
+        width=width,
+    )
     W, Mw, m_pay = res.W.T, res.Mw.T, res.m_payload
     f_d, n_d, tau_d, Fb, Mb, e_kin, e_pot = _newton_euler(b, k, dq, ddq, m_pay, W, Mw, True)
     tau_s = _newton_euler(b, k, dq, ddq, m_pay, W, Mw, False)[2]
@@ -484,14 +551,34 @@ def simulate_trajectory(excavator: Excavator, traj: Trajectory) -> CycleResult:
     radius = np.einsum("kin,in->nk", rel, f)
     height = np.concatenate([k.p[:, 2], k.tip[2][None]], axis=0).T
     dig = traj.mask("digging")
-    depth_max = float(max(0.0, (task.dig.surface_height - k.tip[2][dig]).max())) if dig.any() \
-        else 0.0
+    depth_max = (
+        float(max(0.0, (task.dig.surface_height - k.tip[2][dig]).max())) if dig.any() else 0.0
+    )
     summary = _summary(excavator, traj, tau_s, tau_d, P, res, task, depth_max)
     return CycleResult(
-        t=traj.t, q=traj.q, dq=traj.dq, ddq=traj.ddq, M_static=tau_s.T, M_dynamic=tau_d.T, P=P.T,
-        W=res.W, Mw=res.Mw, m_payload=m_pay, F_base=Fb.T, M_base=Mb.T,
+        t=traj.t,
+        q=traj.q,
+        dq=traj.dq,
+        ddq=traj.ddq,
+        M_static=tau_s.T,
+        M_dynamic=tau_d.T,
+        P=P.T,
+        W=res.W,
+        Mw=res.Mw,
+        m_payload=m_pay,
+        F_base=Fb.T,
+        M_base=Mb.T,
         F_joint=np.moveaxis(f_d, -1, 0).copy(),
-        M_joint=np.moveaxis(n_d, -1, 0).copy(), E_kin=e_kin, E_pot=e_pot,
-        P_resistance=res.power, h=res.h, V_cut=res.volume, chain_radius=radius,
-        chain_height=height, joint_names=excavator.joint_names, phases=dict(traj.operations),
-        summary=summary, trajectory=traj)
+        M_joint=np.moveaxis(n_d, -1, 0).copy(),
+        E_kin=e_kin,
+        E_pot=e_pot,
+        P_resistance=res.power,
+        h=res.h,
+        V_cut=res.volume,
+        chain_radius=radius,
+        chain_height=height,
+        joint_names=excavator.joint_names,
+        phases=dict(traj.operations),
+        summary=summary,
+        trajectory=traj,
+    )

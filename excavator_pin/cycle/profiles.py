@@ -29,11 +29,13 @@ PROFILES = ("trapezoidal", "smooth")
 def _ramp(tau: np.ndarray, ta: float, v: float, kind: str):
     """Progress, speed, acceleration after τ ∈ [0, ta] of an acceleration ramp to speed v."""
     if kind == "trapezoidal":
-        return v * tau ** 2 / (2 * ta), v * tau / ta, np.full_like(tau, v / ta)
+        return v * tau**2 / (2 * ta), v * tau / ta, np.full_like(tau, v / ta)
     w = 2 * math.pi / ta
-    return (v * (tau ** 2 / (2 * ta) + (np.cos(w * tau) - 1) / (ta * w ** 2)),
-            v * (tau / ta - np.sin(w * tau) / (ta * w)),
-            v * (1 - np.cos(w * tau)) / ta)
+    return (
+        v * (tau**2 / (2 * ta) + (np.cos(w * tau) - 1) / (ta * w**2)),
+        v * (tau / ta - np.sin(w * tau) / (ta * w)),
+        v * (1 - np.cos(w * tau)) / ta,
+    )
 
 
 def _acc(t, t0, ta, td, t1, v, kind, closed_left: bool):
@@ -52,8 +54,9 @@ def _acc(t, t0, ta, td, t1, v, kind, closed_left: bool):
     return out
 
 
-def progress(t: np.ndarray, t0: float, ta: float, td: float, t1: float,
-             kind: str = "trapezoidal") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def progress(
+    t: np.ndarray, t0: float, ta: float, td: float, t1: float, kind: str = "trapezoidal"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Normalised progress s, ṡ [1/s], s̈ [1/s²] at times t [s] of a motion t0 → t1.
 
     ``ta`` is the end of acceleration, ``td`` the start of deceleration [s]; requires
@@ -62,8 +65,7 @@ def progress(t: np.ndarray, t0: float, ta: float, td: float, t1: float,
     if kind not in PROFILES:
         raise ValueError(f"unknown profile {kind!r}; valid: {', '.join(PROFILES)}")
     if not (t0 < ta <= td < t1):
-        raise ValueError(f"phase times must satisfy t0 < ta <= td < t1, got {t0}, {ta}, {td}, "
-                         f"{t1}")
+        raise ValueError(f"phase times must satisfy t0 < ta <= td < t1, got {t0}, {ta}, {td}, {t1}")
     t = np.asarray(t, dtype=float)
     v = 1.0 / ((t1 - t0) - (ta - t0) / 2 - (t1 - td) / 2)
     s = np.where(t >= t1, 1.0, 0.0)

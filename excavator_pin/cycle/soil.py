@@ -46,10 +46,20 @@ RATING_DENSITY = 1800.0
 
 
 #: Task-file keys of the :class:`Soil` fields (units in the names), used in error messages.
-KEYS = {"k": "k_Pa", "xi": "xi", "width": "width_m", "normal_ratio": "normal_ratio",
-        "moment_arm": "moment_arm_m", "density": "density_kg_m3", "loosening": "loosening",
-        "bucket_volume": "bucket_volume_m3", "fill_factor": "fill_factor",
-        "fill_min": "fill_min", "fill_max": "fill_max", "payload": "payload_kg"}
+KEYS = {
+    "k": "k_Pa",
+    "xi": "xi",
+    "width": "width_m",
+    "normal_ratio": "normal_ratio",
+    "moment_arm": "moment_arm_m",
+    "density": "density_kg_m3",
+    "loosening": "loosening",
+    "bucket_volume": "bucket_volume_m3",
+    "fill_factor": "fill_factor",
+    "fill_min": "fill_min",
+    "fill_max": "fill_max",
+    "payload": "payload_kg",
+}
 
 
 @dataclass(frozen=True)
@@ -88,8 +98,15 @@ class Soil:
                 raise SoilError(f"soil.{KEYS[f.name]} = {v!r} must be a number")
             if not math.isfinite(v):
                 raise SoilError(f"soil.{KEYS[f.name]} = {v} is not a finite number")
-        positive = ("xi", "width", "density", "loosening", "bucket_volume", "fill_factor",
-                    "fill_max")
+        positive = (
+            "xi",
+            "width",
+            "density",
+            "loosening",
+            "bucket_volume",
+            "fill_factor",
+            "fill_max",
+        )
         for name in positive:
             v = getattr(self, name)
             if v is not None and v <= 0:
@@ -99,11 +116,13 @@ class Soil:
             if v is not None and v < 0:
                 raise SoilError(f"soil.{KEYS[name]} = {v:g} must not be negative")
         if self.loosening < 1:
-            raise SoilError(f"soil.loosening = {self.loosening:g} must be >= 1 (loose / bank "
-                            f"volume)")
+            raise SoilError(
+                f"soil.loosening = {self.loosening:g} must be >= 1 (loose / bank volume)"
+            )
         if self.fill_min >= self.fill_max:
-            raise SoilError(f"soil.fill_min = {self.fill_min:g} must be < soil.fill_max = "
-                            f"{self.fill_max:g}")
+            raise SoilError(
+                f"soil.fill_min = {self.fill_min:g} must be < soil.fill_max = {self.fill_max:g}"
+            )
 
 
 @dataclass(frozen=True)
@@ -148,7 +167,8 @@ def bucket_width(exc: Excavator) -> float:
                 half = float(np.abs(local) @ np.asarray(g.halfSide))
             elif isinstance(g, coal.Cylinder):
                 half = g.radius * math.sqrt(max(0.0, 1 - local[2] ** 2)) + g.halfLength * abs(
-                    local[2])
+                    local[2]
+                )
             elif isinstance(g, coal.Sphere):
                 half = g.radius
             else:
@@ -157,16 +177,28 @@ def bucket_width(exc: Excavator) -> float:
         if hi > lo:
             break
     if not hi > lo:
-        raise SoilError(f"the bucket link (joint {exc.roles['bucket']!r}) has no box, cylinder "
-                        f"or sphere geometry to read its width from; give the cut width "
-                        f"(soil width_m)")
+        raise SoilError(
+            f"the bucket link (joint {exc.roles['bucket']!r}) has no box, cylinder "
+            f"or sphere geometry to read its width from; give the cut width "
+            f"(soil width_m)"
+        )
     _WIDTHS[exc] = float(hi - lo)
     return _WIDTHS[exc]
 
 
-def resistance(soil: Soil, *, t: np.ndarray, tip: np.ndarray, tip_velocity: np.ndarray,
-               omega: np.ndarray, forward: np.ndarray, digging: np.ndarray,
-               surface_height: float, discharge: np.ndarray, width: float) -> Resistance:
+def resistance(
+    soil: Soil,
+    *,
+    t: np.ndarray,
+    tip: np.ndarray,
+    tip_velocity: np.ndarray,
+    omega: np.ndarray,
+    forward: np.ndarray,
+    digging: np.ndarray,
+    surface_height: float,
+    discharge: np.ndarray,
+    width: float,
+) -> Resistance:
     """W, M_w, cut thickness, volume and payload over a cycle (see the module docstring).
 
     t (N,) [s]; tip, tip_velocity (N, 3) [m, m/s] world; omega (N, 3) bucket angular velocity
@@ -194,8 +226,7 @@ def resistance(soil: Soil, *, t: np.ndarray, tip: np.ndarray, tip_velocity: np.n
         W[cut] = w_t[cut, None] * (-tangent + soil.normal_ratio * normal)
         if soil.moment_arm > 0:
             om = np.linalg.norm(omega[cut], axis=1)
-            unit = np.where(om[:, None] > 1e-12, omega[cut] / np.maximum(om, 1e-300)[:, None],
-                            0.0)
+            unit = np.where(om[:, None] > 1e-12, omega[cut] / np.maximum(om, 1e-300)[:, None], 0.0)
             Mw[cut] = -soil.moment_arm * w_t[cut, None] * unit
     rate = width * depth * v_r  # = b·h·|v| [m³/s]
     volume = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))])
@@ -207,8 +238,7 @@ def resistance(soil: Soil, *, t: np.ndarray, tip: np.ndarray, tip_velocity: np.n
         if digging.any():
             end = np.nonzero(digging)[0][-1]
             m[end:] = m[end]
-            m[:np.nonzero(digging)[0][0]] = 0.0
+            m[: np.nonzero(digging)[0][0]] = 0.0
         m = m * (1.0 - np.clip(discharge, 0.0, 1.0))
     power = np.einsum("ij,ij->i", W, tip_velocity) + np.einsum("ij,ij->i", Mw, omega)
-    return Resistance(W=W, Mw=Mw, h=h, volume=volume, m_payload=m, power=power,
-                      width=float(width))
+    return Resistance(W=W, Mw=Mw, h=h, volume=volume, m_payload=m, power=power, width=float(width))

@@ -39,8 +39,8 @@ from pathlib import Path
 import numpy as np
 
 from .._repr import compact_repr
-from ..model import kinematics as kin
 from ..errors import SoilError, TaskError, UnreachableError
+from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES, Excavator
 from .profiles import PROFILES, progress
 from .soil import Soil
@@ -50,9 +50,24 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["DEFAULT_CHARACTERS", "DIGGING_KINEMATICS", "MAX_SAMPLES", "OPERATIONS", "Dig",
-           "Phase", "PhaseMotion", "SpeedCharacter", "Task", "Trajectory", "Unload",
-           "compare_characters", "default_task_path", "load_task", "parse_task", "trajectory"]
+__all__ = [
+    "DEFAULT_CHARACTERS",
+    "DIGGING_KINEMATICS",
+    "MAX_SAMPLES",
+    "OPERATIONS",
+    "Dig",
+    "Phase",
+    "PhaseMotion",
+    "SpeedCharacter",
+    "Task",
+    "Trajectory",
+    "Unload",
+    "compare_characters",
+    "default_task_path",
+    "load_task",
+    "parse_task",
+    "trajectory",
+]
 
 OPERATIONS = ("digging", "transfer", "discharge", "return")
 DIGGING_KINEMATICS = ("bucket", "arm_and_bucket")
@@ -159,8 +174,10 @@ class Task:
 
     def with_character(self, profile: str, accel: float, decel: float) -> Task:
         """The same task with every phase given one speed character."""
-        phases = {op: {seg: replace(p, accel=accel, decel=decel) for seg, p in segs.items()}
-                  for op, segs in self.phases.items()}
+        phases = {
+            op: {seg: replace(p, accel=accel, decel=decel) for seg, p in segs.items()}
+            for op, segs in self.phases.items()
+        }
         return self.replace(profile=profile, phases=phases)
 
 
@@ -176,67 +193,91 @@ def _validate(task: Task) -> None:
         _number(task.productivity, "time.productivity_m3_h", positive=True)
     T = task.cycle_seconds
     if T * task.rate < 10:
-        raise TaskError(f"cycle time {T:g} s at time.rate_hz = {task.rate:g} gives fewer "
-                        f"than 10 samples")
+        raise TaskError(
+            f"cycle time {T:g} s at time.rate_hz = {task.rate:g} gives fewer than 10 samples"
+        )
     if T * task.rate > MAX_SAMPLES:
-        raise TaskError(f"cycle time {T:g} s at time.rate_hz = {task.rate:g} gives "
-                        f"{T * task.rate:.3g} samples, more than the {MAX_SAMPLES:,} a cycle may "
-                        f"have; lower time.rate_hz (or the cycle time)")
+        raise TaskError(
+            f"cycle time {T:g} s at time.rate_hz = {task.rate:g} gives "
+            f"{T * task.rate:.3g} samples, more than the {MAX_SAMPLES:,} a cycle may "
+            f"have; lower time.rate_hz (or the cycle time)"
+        )
     d = task.dig
     if d.kinematics not in DIGGING_KINEMATICS:
-        raise TaskError(f"dig.kinematics = {d.kinematics!r}; valid: "
-                        f"{', '.join(DIGGING_KINEMATICS)}")
-    for name, key in (("radius", "radius_m"), ("end_cutting_angle", "end_cutting_angle_rad"),
-                      ("swing", "swing_rad"), ("surface_height", "surface_height_m")):
+        raise TaskError(
+            f"dig.kinematics = {d.kinematics!r}; valid: {', '.join(DIGGING_KINEMATICS)}"
+        )
+    for name, key in (
+        ("radius", "radius_m"),
+        ("end_cutting_angle", "end_cutting_angle_rad"),
+        ("swing", "swing_rad"),
+        ("surface_height", "surface_height_m"),
+    ):
         _number(getattr(d, name), f"dig.{key}")
     _number(d.depth, "dig.depth_m", positive=True)
     if d.kinematics == "arm_and_bucket":
         if d.cutting_angle is None:
-            raise TaskError("dig.cutting_angle_rad is required with dig.kinematics = "
-                            "'arm_and_bucket'")
+            raise TaskError(
+                "dig.cutting_angle_rad is required with dig.kinematics = 'arm_and_bucket'"
+            )
         _number(d.cutting_angle, "dig.cutting_angle_rad")
     elif d.cutting_angle is not None:
-        raise TaskError("dig.cutting_angle_rad is not used with dig.kinematics = "
-                        "'bucket': the start of the cut follows from dig.radius_m and "
-                        "dig.depth_m; remove it")
+        raise TaskError(
+            "dig.cutting_angle_rad is not used with dig.kinematics = "
+            "'bucket': the start of the cut follows from dig.radius_m and "
+            "dig.depth_m; remove it"
+        )
     u = task.unload
-    for name, key in (("swing", "swing_rad"), ("radius", "radius_m"), ("height", "height_m"),
-                      ("cutting_angle", "cutting_angle_rad")):
+    for name, key in (
+        ("swing", "swing_rad"),
+        ("radius", "radius_m"),
+        ("height", "height_m"),
+        ("cutting_angle", "cutting_angle_rad"),
+    ):
         _number(getattr(u, name), f"unload.{key}")
     ops = dict(task.operations)
     unknown = set(ops) - set(OPERATIONS)
     if unknown:
-        raise TaskError(f"unknown operation(s) {sorted(unknown)} in [operations]; valid: "
-                        f"{', '.join(OPERATIONS)}")
+        raise TaskError(
+            f"unknown operation(s) {sorted(unknown)} in [operations]; valid: "
+            f"{', '.join(OPERATIONS)}"
+        )
     prev_name, prev_end = None, 0.0
     for op in OPERATIONS:
         if op not in ops:
-            raise TaskError(f"operations.{op} is missing: give [start, end] as fractions "
-                            f"of the cycle time")
+            raise TaskError(
+                f"operations.{op} is missing: give [start, end] as fractions of the cycle time"
+            )
         span = ops[op]
         if not isinstance(span, (tuple, list)) or len(span) != 2:
             raise TaskError(f"operations.{op} = {span!r} must be [start, end]")
         a = _number(span[0], f"operations.{op}[0]")
         b = _number(span[1], f"operations.{op}[1]")
         if a < 0 or b > 1:
-            raise TaskError(f"operations.{op} = [{a:g}, {b:g}] lies outside the cycle "
-                            f"[0, 1] (fractions of the cycle time)")
+            raise TaskError(
+                f"operations.{op} = [{a:g}, {b:g}] lies outside the cycle "
+                f"[0, 1] (fractions of the cycle time)"
+            )
         if not a < b:
             raise TaskError(f"operations.{op} = [{a:g}, {b:g}]: start must be before end")
         if a < prev_end:
-            raise TaskError(f"operations.{op} starts at {a:g}, before operations."
-                            f"{prev_name} ends at {prev_end:g}: operations must not overlap")
+            raise TaskError(
+                f"operations.{op} starts at {a:g}, before operations."
+                f"{prev_name} ends at {prev_end:g}: operations must not overlap"
+            )
         prev_name, prev_end = op, b
     unknown = set(task.phases) - set(OPERATIONS)
     if unknown:
-        raise TaskError(f"unknown operation(s) {sorted(unknown)} in [phases]; valid: "
-                        f"{', '.join(OPERATIONS)}")
+        raise TaskError(
+            f"unknown operation(s) {sorted(unknown)} in [phases]; valid: {', '.join(OPERATIONS)}"
+        )
     for op, segs in task.phases.items():
         for seg, ph in segs.items():
             key = f"phases.{op}.{seg}"
             if seg not in JOINT_ROLES:
-                raise TaskError(f"unknown segment {seg!r} in [phases.{op}]; valid: "
-                                f"{', '.join(JOINT_ROLES)}")
+                raise TaskError(
+                    f"unknown segment {seg!r} in [phases.{op}]; valid: {', '.join(JOINT_ROLES)}"
+                )
             a = _number(ph.start, f"{key}.start")
             b = _number(ph.end, f"{key}.end")
             if a < 0 or b > 1:
@@ -245,28 +286,49 @@ def _validate(task: Task) -> None:
                 raise TaskError(f"{key}: start {a:g} must be before end {b:g}")
             lo, hi = ops[op]
             if a < lo or b > hi:
-                raise TaskError(f"{key} = [{a:g}, {b:g}] lies outside operations.{op} = "
-                                f"[{lo:g}, {hi:g}]")
+                raise TaskError(
+                    f"{key} = [{a:g}, {b:g}] lies outside operations.{op} = [{lo:g}, {hi:g}]"
+                )
             acc = _number(ph.accel, f"{key}.accel", positive=True)
             dec = _number(ph.decel, f"{key}.decel", positive=True)
             if acc + dec > 1 + 1e-12:
-                raise TaskError(f"{key}: accel + decel = {acc + dec:g} exceeds the "
-                                f"phase (must be <= 1)")
+                raise TaskError(
+                    f"{key}: accel + decel = {acc + dec:g} exceeds the phase (must be <= 1)"
+                )
 
 
 # -- TOML ----------------------------------------------------------------------------------
 
 _TIME_KEYS = {"cycle_s", "productivity_m3_h", "rate_hz", "profile"}
-_DIG_KEYS = {"kinematics": "kinematics", "swing_rad": "swing",
-             "surface_height_m": "surface_height", "radius_m": "radius", "depth_m": "depth",
-             "cutting_angle_rad": "cutting_angle", "end_cutting_angle_rad": "end_cutting_angle"}
-_UNLOAD_KEYS = {"swing_rad": "swing", "radius_m": "radius", "height_m": "height",
-                "cutting_angle_rad": "cutting_angle"}
-_SOIL_KEYS = {"k_Pa": "k", "xi": "xi", "width_m": "width", "normal_ratio": "normal_ratio",
-              "moment_arm_m": "moment_arm", "density_kg_m3": "density",
-              "loosening": "loosening", "bucket_volume_m3": "bucket_volume",
-              "fill_factor": "fill_factor", "fill_min": "fill_min", "fill_max": "fill_max",
-              "payload_kg": "payload"}
+_DIG_KEYS = {
+    "kinematics": "kinematics",
+    "swing_rad": "swing",
+    "surface_height_m": "surface_height",
+    "radius_m": "radius",
+    "depth_m": "depth",
+    "cutting_angle_rad": "cutting_angle",
+    "end_cutting_angle_rad": "end_cutting_angle",
+}
+_UNLOAD_KEYS = {
+    "swing_rad": "swing",
+    "radius_m": "radius",
+    "height_m": "height",
+    "cutting_angle_rad": "cutting_angle",
+}
+_SOIL_KEYS = {
+    "k_Pa": "k",
+    "xi": "xi",
+    "width_m": "width",
+    "normal_ratio": "normal_ratio",
+    "moment_arm_m": "moment_arm",
+    "density_kg_m3": "density",
+    "loosening": "loosening",
+    "bucket_volume_m3": "bucket_volume",
+    "fill_factor": "fill_factor",
+    "fill_min": "fill_min",
+    "fill_max": "fill_max",
+    "payload_kg": "payload",
+}
 _PHASE_KEYS = {"start", "end", "accel", "decel"}
 _TOP_KEYS = {"name", "time", "dig", "unload", "soil", "operations", "phases"}
 
@@ -281,8 +343,9 @@ def _table(data, key: str, src: str) -> dict:
 def _keys(table: dict, valid, where: str, src: str) -> None:
     unknown = sorted(set(table) - set(valid))
     if unknown:
-        raise TaskError(f"{src}: unknown key {where}{unknown[0]!r}; valid keys: "
-                        f"{', '.join(sorted(valid))}")
+        raise TaskError(
+            f"{src}: unknown key {where}{unknown[0]!r}; valid keys: {', '.join(sorted(valid))}"
+        )
 
 
 def _required(table: dict, keys, where: str, src: str) -> None:
@@ -326,29 +389,36 @@ def _parse(data: Mapping, src: str) -> Task:
     phases: dict[str, dict[str, Phase]] = {}
     for op, segs in phases_in.items():
         if op not in OPERATIONS:
-            raise TaskError(f"{src}: unknown operation {op!r} in [phases]; valid: "
-                            f"{', '.join(OPERATIONS)}")
+            raise TaskError(
+                f"{src}: unknown operation {op!r} in [phases]; valid: {', '.join(OPERATIONS)}"
+            )
         if not isinstance(segs, dict):
             raise TaskError(f"{src}: [phases.{op}] must be a table of segments")
         phases[op] = {}
         for seg, ph in segs.items():
             if seg not in JOINT_ROLES:
-                raise TaskError(f"{src}: unknown segment {seg!r} in [phases.{op}]; valid: "
-                                f"{', '.join(JOINT_ROLES)}")
+                raise TaskError(
+                    f"{src}: unknown segment {seg!r} in [phases.{op}]; valid: "
+                    f"{', '.join(JOINT_ROLES)}"
+                )
             if not isinstance(ph, dict):
-                raise TaskError(f"{src}: phases.{op}.{seg} must be a table "
-                                f"{{start, end, accel, decel}}")
+                raise TaskError(
+                    f"{src}: phases.{op}.{seg} must be a table {{start, end, accel, decel}}"
+                )
             _keys(ph, _PHASE_KEYS, f"phases.{op}.{seg}.", src)
             _required(ph, ("start", "end"), f"phases.{op}.{seg}", src)
             for k, v in ph.items():
                 _number(v, f"phases.{op}.{seg}.{k}")
             phases[op][seg] = Phase(**{k: float(v) for k, v in ph.items()})
     if "profile" in time and not isinstance(time["profile"], str):
-        raise TaskError(f"{src}: time.profile = {time['profile']!r} must be a string; valid: "
-                        f"{', '.join(PROFILES)}")
+        raise TaskError(
+            f"{src}: time.profile = {time['profile']!r} must be a string; valid: "
+            f"{', '.join(PROFILES)}"
+        )
     if "kinematics" in dig and not isinstance(dig["kinematics"], str):
-        raise TaskError(f"{src}: dig.kinematics must be a string; valid: "
-                        f"{', '.join(DIGGING_KINEMATICS)}")
+        raise TaskError(
+            f"{src}: dig.kinematics must be a string; valid: {', '.join(DIGGING_KINEMATICS)}"
+        )
     for k, v in dig.items():
         if k != "kinematics":
             _number(v, f"dig.{k}")
@@ -361,15 +431,18 @@ def _parse(data: Mapping, src: str) -> Task:
     if not isinstance(name, str):
         raise TaskError(f"{src}: name = {name!r} must be a string")
     return Task(
-            dig=Dig(**{_DIG_KEYS[k]: (v if k == "kinematics" else float(v))
-                       for k, v in dig.items()}),
-            unload=Unload(**{_UNLOAD_KEYS[k]: float(v) for k, v in unload.items()}),
-            soil=soil_obj, operations={k: tuple(v) if isinstance(v, list) else v
-                                       for k, v in ops.items()},
-            phases=phases, cycle_time=time.get("cycle_s"),
-            productivity=time.get("productivity_m3_h"),
-            profile=time.get("profile", "trapezoidal"), rate=float(time.get("rate_hz", 1000.0)),
-            name=name, source=src)
+        dig=Dig(**{_DIG_KEYS[k]: (v if k == "kinematics" else float(v)) for k, v in dig.items()}),
+        unload=Unload(**{_UNLOAD_KEYS[k]: float(v) for k, v in unload.items()}),
+        soil=soil_obj,
+        operations={k: tuple(v) if isinstance(v, list) else v for k, v in ops.items()},
+        phases=phases,
+        cycle_time=time.get("cycle_s"),
+        productivity=time.get("productivity_m3_h"),
+        profile=time.get("profile", "trapezoidal"),
+        rate=float(time.get("rate_hz", 1000.0)),
+        name=name,
+        source=src,
+    )
 
 
 def load_task(path: str | Path | None = None) -> Task:
@@ -387,6 +460,7 @@ def load_task(path: str | Path | None = None) -> Task:
 
 
 # -- the joint trajectory ------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class PhaseMotion:
@@ -434,8 +508,9 @@ class Trajectory:
         """Progress s(t) ∈ [0, 1] (N,) of a segment's phase in an operation (0 if none)."""
         for ph in self.phases:
             if ph.operation == operation and ph.segment == segment:
-                return progress(self.t, ph.start, ph.accel_end, ph.decel_start, ph.end,
-                                self.profile)[0]
+                return progress(
+                    self.t, ph.start, ph.accel_end, ph.decel_start, ph.end, self.profile
+                )[0]
         return np.zeros_like(self.t)
 
     def mask(self, operation: str) -> np.ndarray:
@@ -448,8 +523,7 @@ def _snap(x: float, rate: float) -> float:
     return round(x * rate) / rate
 
 
-def _phase_times(task: Task, T: float) -> dict[tuple[str, str], tuple[float, float, float,
-                                                                       float]]:
+def _phase_times(task: Task, T: float) -> dict[tuple[str, str], tuple[float, float, float, float]]:
     out = {}
     for op, segs in task.phases.items():
         for seg, ph in segs.items():
@@ -457,9 +531,11 @@ def _phase_times(task: Task, T: float) -> dict[tuple[str, str], tuple[float, flo
             ta = _snap(t0 + ph.accel * (t1 - t0), task.rate)
             td = _snap(t1 - ph.decel * (t1 - t0), task.rate)
             if not (t0 < ta <= td < t1):
-                raise TaskError(f"{task.source}: phases.{op}.{seg} lasts {t1 - t0:g} s: too "
-                                f"short at time.rate_hz = {task.rate:g} for its accel and decel "
-                                f"parts ({ta - t0:g} s, {t1 - td:g} s)")
+                raise TaskError(
+                    f"{task.source}: phases.{op}.{seg} lasts {t1 - t0:g} s: too "
+                    f"short at time.rate_hz = {task.rate:g} for its accel and decel "
+                    f"parts ({ta - t0:g} s, {t1 - td:g} s)"
+                )
             out[op, seg] = (t0, ta, td, t1)
     return out
 
@@ -480,34 +556,53 @@ def _curl_to(exc: Excavator, pose: np.ndarray, angle: float) -> np.ndarray:
     return pose[..., 3] - turn / ch.plane_signs[2]
 
 
-def _dig_poses(exc: Excavator, task: Task, t: np.ndarray, times) -> tuple[np.ndarray,
-                                                                           np.ndarray]:
+def _dig_poses(exc: Excavator, task: Task, t: np.ndarray, times) -> tuple[np.ndarray, np.ndarray]:
     d, src = task.dig, task.source
     ch = kin.chain(exc)
     R = ch.tip_radius
     if d.kinematics == "bucket":
         if not d.depth < 2 * R:
-            raise UnreachableError(f"{src}: dig.depth_m = {d.depth:g} m: bucket-only digging "
-                                   f"cuts at most the bucket's tip radius × 2 = {2 * R:.3f} m "
-                                   f"deep")
+            raise UnreachableError(
+                f"{src}: dig.depth_m = {d.depth:g} m: bucket-only digging "
+                f"cuts at most the bucket's tip radius × 2 = {2 * R:.3f} m "
+                f"deep"
+            )
         psi0 = math.atan2(d.depth - R, math.sqrt(R * R - (R - d.depth) ** 2))
-        a = _ik(exc, d.radius, d.surface_height, psi0, d.swing,
-                "dig (radius_m, depth_m: start of the bucket-only cut)", src)
+        a = _ik(
+            exc,
+            d.radius,
+            d.surface_height,
+            psi0,
+            d.swing,
+            "dig (radius_m, depth_m: start of the bucket-only cut)",
+            src,
+        )
         b = a.copy()
         b[3] = _curl_to(exc, a, d.end_cutting_angle)
         turn = (a[3] - b[3]) * ch.plane_signs[2]
         if turn < math.pi + 2 * psi0 - 1e-9:
-            raise UnreachableError(f"{src}: dig.end_cutting_angle_rad = {d.end_cutting_angle:g}: the "
-                            f"bucket stops with its tip below the surface; curl further (to "
-                            f"{_wrap(-math.pi - psi0):.3f} rad or beyond)")
+            raise UnreachableError(
+                f"{src}: dig.end_cutting_angle_rad = {d.end_cutting_angle:g}: the "
+                f"bucket stops with its tip below the surface; curl further (to "
+                f"{_wrap(-math.pi - psi0):.3f} rad or beyond)"
+            )
         if not ch.lower[3] - 1e-12 <= b[3] <= ch.upper[3] + 1e-12:
-            raise UnreachableError(f"{src}: dig.end_cutting_angle_rad = "
-                                   f"{d.end_cutting_angle:g}: the bucket joint would need "
-                                   f"{b[3]:.3f} rad, outside its limits [{ch.lower[3]:.3f}, "
-                                   f"{ch.upper[3]:.3f}] rad")
+            raise UnreachableError(
+                f"{src}: dig.end_cutting_angle_rad = "
+                f"{d.end_cutting_angle:g}: the bucket joint would need "
+                f"{b[3]:.3f} rad, outside its limits [{ch.lower[3]:.3f}, "
+                f"{ch.upper[3]:.3f}] rad"
+            )
         return a, b
-    a = _ik(exc, d.radius, d.surface_height, d.cutting_angle, d.swing,
-            "dig (radius_m, surface_height_m, cutting_angle_rad: start of the cut)", src)
+    a = _ik(
+        exc,
+        d.radius,
+        d.surface_height,
+        d.cutting_angle,
+        d.swing,
+        "dig (radius_m, surface_height_m, cutting_angle_rad: start of the cut)",
+        src,
+    )
     # the path as arm and bucket follow their phases in the digging operation
     sa = _seg_progress(t, times, "digging", "arm", task.profile)
     sk = _seg_progress(t, times, "digging", "bucket", task.profile)
@@ -529,8 +624,12 @@ def _dig_poses(exc: Excavator, task: Task, t: np.ndarray, times) -> tuple[np.nda
         path[..., 3] = a[3] + (k1[:, None] - a[3]) * sk
         r, z, _ = kin._outer(ch, kin.placements(ch, path))
         depth = d.surface_height - z.min(axis=1)
-        ok = ((k1 >= ch.lower[3]) & (k1 <= ch.upper[3]) & (z[:, -1] >= d.surface_height - 1e-9)
-              & (r[:, -1] < r[:, 0]))
+        ok = (
+            (k1 >= ch.lower[3])
+            & (k1 <= ch.upper[3])
+            & (z[:, -1] >= d.surface_height - 1e-9)
+            & (r[:, -1] < r[:, 0])
+        )
         return depth, ok, k1
 
     cand = np.linspace(ch.lower[2], ch.upper[2], 41)
@@ -539,17 +638,25 @@ def _dig_poses(exc: Excavator, task: Task, t: np.ndarray, times) -> tuple[np.nda
     roots = []
     for i in range(len(cand) - 1):
         if ok[i] and ok[i + 1] and f[i] * f[i + 1] <= 0 and f[i] != f[i + 1]:
-            roots.append(_illinois(lambda x: evaluate(x)[0][0] - d.depth, cand[i], cand[i + 1],
-                                   f[i], f[i + 1]))
+            roots.append(
+                _illinois(
+                    lambda x: evaluate(x)[0][0] - d.depth, cand[i], cand[i + 1], f[i], f[i + 1]
+                )
+            )
     if not roots:
         feasible = depth[ok]
-        rng = (f"{feasible.min():.3f}–{feasible.max():.3f} m" if len(feasible)
-               else "none: no arm angle brings the tip back to the surface")
-        raise UnreachableError(f"{src}: dig.depth_m = {d.depth:g} m cannot be reached: with "
-                               f"the cut starting at dig.radius_m = {d.radius:g} m, "
-                               f"dig.cutting_angle_rad = {d.cutting_angle:g} and ending at "
-                               f"dig.end_cutting_angle_rad = {d.end_cutting_angle:g} with the "
-                               f"tip back on the surface, the depths possible are {rng}")
+        rng = (
+            f"{feasible.min():.3f}–{feasible.max():.3f} m"
+            if len(feasible)
+            else "none: no arm angle brings the tip back to the surface"
+        )
+        raise UnreachableError(
+            f"{src}: dig.depth_m = {d.depth:g} m cannot be reached: with "
+            f"the cut starting at dig.radius_m = {d.radius:g} m, "
+            f"dig.cutting_angle_rad = {d.cutting_angle:g} and ending at "
+            f"dig.end_cutting_angle_rad = {d.end_cutting_angle:g} with the "
+            f"tip back on the surface, the depths possible are {rng}"
+        )
     a1 = min(roots, key=lambda x: abs(x - a[2]))
     b = a.copy()
     b[2] = a1
@@ -596,13 +703,22 @@ def trajectory(excavator: Excavator, task: Task | None = None) -> Trajectory:
     times = _phase_times(task, T)
     start, end_cut = _dig_poses(excavator, task, t, times)
     u = task.unload
-    end_dis = _ik(excavator, u.radius, u.height, u.cutting_angle, u.swing,
-                  "unload (radius_m, height_m, cutting_angle_rad)", src)
+    end_dis = _ik(
+        excavator,
+        u.radius,
+        u.height,
+        u.cutting_angle,
+        u.swing,
+        "unload (radius_m, height_m, cutting_angle_rad)",
+        src,
+    )
     start_dis = end_dis.copy()
     start_dis[3] = end_cut[3]
     poses = (start, end_cut, start_dis, end_dis)
-    ops = {op: (_snap(a * T, task.rate), _snap(b * T, task.rate))
-           for op, (a, b) in task.operations.items()}
+    ops = {
+        op: (_snap(a * T, task.rate), _snap(b * T, task.rate))
+        for op, (a, b) in task.operations.items()
+    }
     q = np.broadcast_to(start, (n, 4)).copy()
     dq = np.zeros((n, 4))
     ddq = np.zeros((n, 4))
@@ -613,8 +729,10 @@ def trajectory(excavator: Excavator, task: Task | None = None) -> Trajectory:
         for k, seg in enumerate(JOINT_ROLES):
             if (op, seg) not in times:
                 if abs(delta[k]) > 1e-9:
-                    raise TaskError(f"{src}: phases.{op}.{seg} is missing: the {seg} turns "
-                                    f"{delta[k]:+.4f} rad in the {op} operation")
+                    raise TaskError(
+                        f"{src}: phases.{op}.{seg} is missing: the {seg} turns "
+                        f"{delta[k]:+.4f} rad in the {op} operation"
+                    )
                 continue
             t0, ta, td, t1 = times[op, seg]
             i0, i1 = np.searchsorted(t, t0 - 1e-9), np.searchsorted(t, t1 + 1e-9)
@@ -623,14 +741,25 @@ def trajectory(excavator: Excavator, task: Task | None = None) -> Trajectory:
             q[i1:, k] += delta[k]
             dq[i0:i1, k] += delta[k] * ds
             ddq[i0:i1, k] += delta[k] * dds
-            motions.append(PhaseMotion(op, seg, t0, ta, td, t1, float(poses[i][k]),
-                                       float(poses[j][k])))
-    return Trajectory(t=t, q=q, dq=dq, ddq=ddq, rate=float(task.rate), profile=task.profile,
-                      operations=ops, phases=tuple(motions),
-                      poses=dict(zip(POSES, (p.copy() for p in poses), strict=True)), task=task)
+            motions.append(
+                PhaseMotion(op, seg, t0, ta, td, t1, float(poses[i][k]), float(poses[j][k]))
+            )
+    return Trajectory(
+        t=t,
+        q=q,
+        dq=dq,
+        ddq=ddq,
+        rate=float(task.rate),
+        profile=task.profile,
+        operations=ops,
+        phases=tuple(motions),
+        poses=dict(zip(POSES, (p.copy() for p in poses), strict=True)),
+        task=task,
+    )
 
 
 # -- the paper's figure 2b: several characters of angular speed for one task --------------
+
 
 @dataclass(frozen=True)
 class SpeedCharacter:
@@ -653,13 +782,17 @@ DEFAULT_CHARACTERS: tuple[SpeedCharacter, ...] = (
 )
 
 
-def compare_characters(excavator: Excavator, task: Task | None = None,
-                       characters: Sequence[SpeedCharacter] = DEFAULT_CHARACTERS
-                       ) -> dict[str, Trajectory]:
+def compare_characters(
+    excavator: Excavator,
+    task: Task | None = None,
+    characters: Sequence[SpeedCharacter] = DEFAULT_CHARACTERS,
+) -> dict[str, Trajectory]:
     """One task under several characters of angular speed (the paper's figure 2b).
 
     Returns name → trajectory; each character is applied to every phase of the task.
     """
     task = load_task() if task is None else task
-    return {c.name: trajectory(excavator, task.with_character(c.profile, c.accel, c.decel))
-            for c in characters}
+    return {
+        c.name: trajectory(excavator, task.with_character(c.profile, c.accel, c.decel))
+        for c in characters
+    }

@@ -15,6 +15,16 @@ from .iso6015 import ToolForce, iso6015
 from .iso10567 import LiftCapacity, lift_capacity
 from .stability import Footprint, StabilityResult, stability
 
-__all__ = ["DriveStates", "Footprint", "Hydraulics", "LiftCapacity", "StabilityResult",
-           "ToolForce", "drive_states", "iso6015", "lift_capacity", "load_hydraulics",
-           "stability"]
+__all__ = [
+    "DriveStates",
+    "Footprint",
+    "Hydraulics",
+    "LiftCapacity",
+    "StabilityResult",
+    "ToolForce",
+    "drive_states",
+    "iso6015",
+    "lift_capacity",
+    "load_hydraulics",
+    "stability",
+]

@@ -1,4 +1,6 @@
-"""Hydraulics and stability added to the outputs of ``simulate``: over a cycle (:class:`~excavator_pin.cycle.dynamics.CycleResult`): the cylinder forces, pressures
+"""Hydraulics and stability added to the outputs of ``simulate``.
+
+Over a cycle (:class:`~excavator_pin.cycle.dynamics.CycleResult`): the cylinder forces, pressures
   and flows from the dynamic driving moments and rates, the swing drive and the pump, and the
   stability of the support reaction (F_base, M_base); cycle.csv columns after the contract's
   (``F_cyl_J, p_cyl_J, Q_cyl_J`` for J = boom, arm, bucket, then ``stability_margin_m`` and the
@@ -10,18 +12,25 @@ a URDF without one gets no such columns, and the summary says why.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .hydraulics import DriveStates, Hydraulics, drive_states, load_hydraulics, sidecar_path
 from ..model.loader import Excavator
-from .stability import StabilityResult, stability, stability_margin
+from .hydraulics import DriveStates, Hydraulics, drive_states, load_hydraulics, sidecar_path
+from .stability import StabilityResult, stability
 
-__all__ = ["CycleDrives", "cycle_columns", "cycle_drives", "cycle_summary", "drive_columns",
-           "drive_summary", "save_cycle_drive_figures", "sidecar_hydraulics"]
+__all__ = [
+    "CycleDrives",
+    "cycle_columns",
+    "cycle_drives",
+    "cycle_summary",
+    "drive_columns",
+    "drive_summary",
+    "save_cycle_drive_figures",
+    "sidecar_hydraulics",
+]
 
 
 def sidecar_hydraulics(exc: Excavator) -> Hydraulics | None:
@@ -46,8 +55,11 @@ class CycleDrives:
         p_swing_Pa, Q_swing_m3_s, Q_pump_m3_s, P_pump_W."""
         drives = self.states.to_dataframe()
         stab = self.stability.to_dataframe()
-        cols = {c: drives[c].to_numpy() for c in drives.columns if c.startswith(
-            ("F_cyl_", "p_cyl_", "Q_cyl_"))}
+        cols = {
+            c: drives[c].to_numpy()
+            for c in drives.columns
+            if c.startswith(("F_cyl_", "p_cyl_", "Q_cyl_"))
+        }
         cols["stability_margin_m"] = stab["stability_margin_m"].to_numpy()
         cols["stability_ratio"] = stab["stability_ratio"].to_numpy()
         cols["cop_x_m"] = stab["cop_x_m"].to_numpy()
@@ -60,8 +72,10 @@ class CycleDrives:
         """summary.json keys: pump power (peak and mean [W], energy [J]), the drives' peaks and
         flags, the least stability margin."""
         d = self.states.summary(self.t)
-        out = {"pump_power_peak_W": d.pop("pump_power_peak_W"),
-               "pump_power_mean_W": d.pop("pump_power_mean_W")}
+        out = {
+            "pump_power_peak_W": d.pop("pump_power_peak_W"),
+            "pump_power_mean_W": d.pop("pump_power_mean_W"),
+        }
         out["drives"] = {"hydraulics": self.hydraulics.source, **d}
         out["stability"] = self.stability.summary(self.t)
         return out
@@ -88,8 +102,11 @@ def drive_summary(exc: Excavator, drives: CycleDrives | None) -> dict:
     :func:`cycle_drives` (without a sidecar: a note saying where it was looked for)."""
     if drives is None:
         where = sidecar_path(exc.path) if exc.path is not None else "(no URDF path)"
-        return {"drives": None, "drives_note": f"no hydraulic sidecar at {where}: no cylinder, "
-                                               f"pump or stability outputs"}
+        return {
+            "drives": None,
+            "drives_note": f"no hydraulic sidecar at {where}: no cylinder, "
+            f"pump or stability outputs",
+        }
     return drives.summary()
 
 
@@ -103,8 +120,9 @@ def cycle_summary(exc: Excavator, result) -> dict:
     return drive_summary(exc, cycle_drives(exc, result))
 
 
-def save_cycle_drive_figures(exc: Excavator, drives: CycleDrives | None,
-                             folder: str | Path) -> list[Path]:
+def save_cycle_drive_figures(
+    exc: Excavator, drives: CycleDrives | None, folder: str | Path
+) -> list[Path]:
     """figures/cycle_drives.png and figures/cycle_stability.png from drives computed once by
     :func:`cycle_drives` (none without a sidecar, i.e. ``drives`` None)."""
     from .figures import cycle_drives_figure, stability_figure
@@ -114,10 +132,12 @@ def save_cycle_drive_figures(exc: Excavator, drives: CycleDrives | None,
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     name = exc.model.name
-    figs = {"cycle_drives.png": cycle_drives_figure(drives.t, drives.states,
-                                                    drives.hydraulics, name),
-            "cycle_stability.png": stability_figure(drives.t, drives.stability,
-                                                    drives.hydraulics.footprint, name)}
+    figs = {
+        "cycle_drives.png": cycle_drives_figure(drives.t, drives.states, drives.hydraulics, name),
+        "cycle_stability.png": stability_figure(
+            drives.t, drives.stability, drives.hydraulics.footprint, name
+        ),
+    }
     paths = []
     for fname, fig in figs.items():
         fig.savefig(folder / fname, dpi=120)

@@ -12,18 +12,30 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from .iso6015 import ToolForce
-from .hydraulics import CYLINDER_ROLES, DriveStates, Hydraulics
-from .iso10567 import DIRECTIONS, LiftCapacity
 from ..model.loader import JOINT_ROLES
+from .hydraulics import CYLINDER_ROLES, DriveStates, Hydraulics
+from .iso6015 import ToolForce
+from .iso10567 import DIRECTIONS, LiftCapacity
 from .stability import TIPPING_LINES, Footprint, StabilityResult
 
-__all__ = ["cycle_drives_figure", "cylinder_figure", "digging_force_figure",
-           "digging_force_map_figure", "lift_chart_figure", "lift_map_figure",
-           "stability_figure", "stability_map_figure"]
+__all__ = [
+    "cycle_drives_figure",
+    "cylinder_figure",
+    "digging_force_figure",
+    "digging_force_map_figure",
+    "lift_chart_figure",
+    "lift_map_figure",
+    "stability_figure",
+    "stability_map_figure",
+]
 
-_LIMIT_COLOURS = {"hydraulic:bucket": "#1f77b4", "hydraulic:arm": "#2ca02c",
-                  "hydraulic:boom": "#9467bd", "tipping": "#d62728", "slipping": "#ff7f0e"}
+_LIMIT_COLOURS = {
+    "hydraulic:bucket": "#1f77b4",
+    "hydraulic:arm": "#2ca02c",
+    "hydraulic:boom": "#9467bd",
+    "tipping": "#d62728",
+    "slipping": "#ff7f0e",
+}
 
 
 def _kg(v) -> str:
@@ -45,8 +57,15 @@ def lift_chart_figure(lc: LiftCapacity, title: str, bucket_mass: float | None = 
     def cell(x, y, text, *, w=1.0, fc=None, bold=False, size=9):
         if fc:
             ax.add_patch(Rectangle((x, y - 1), w, 1, fc=fc, ec="white", lw=1.5))
-        ax.text(x + w / 2, y - 0.5, text, ha="center", va="center", fontsize=size,
-                fontweight="bold" if bold else "normal")
+        ax.text(
+            x + w / 2,
+            y - 0.5,
+            text,
+            ha="center",
+            va="center",
+            fontsize=size,
+            fontweight="bold" if bold else "normal",
+        )
 
     cell(0, 0, "height\n[m]", fc=band, bold=True, size=8)
     ax.add_patch(Rectangle((0, -2), 1, 1, fc=band, ec="white", lw=1.5))
@@ -76,21 +95,31 @@ def lift_chart_figure(lc: LiftCapacity, title: str, bucket_mass: float | None = 
                 txt = f"{txt}\n@{lc.max_reach[0, i]:.2f} m"
             cell(x + d, y, txt, fc=fc, size=8)
     fig.suptitle(title, fontsize=12, fontweight="bold", x=0.01, ha="left", y=0.98)
-    fig.text(0.01, 0.905, "Rated lift capacity [kg], ISO 10567, load point at the bucket pivot "
-                          "(arm end); machine on firm level ground.", fontsize=9)
-    notes = ["* limited by hydraulic capacity (shaded); the others by tipping.",
-             "Ratings do not exceed 75 % of the static tipping load or 87 % of the hydraulic "
-             "lift capacity."]
+    fig.text(
+        0.01,
+        0.905,
+        "Rated lift capacity [kg], ISO 10567, load point at the bucket pivot "
+        "(arm end); machine on firm level ground.",
+        fontsize=9,
+    )
+    notes = [
+        "* limited by hydraulic capacity (shaded); the others by tipping.",
+        "Ratings do not exceed 75 % of the static tipping load or 87 % of the hydraulic "
+        "lift capacity.",
+    ]
     if bucket_mass is not None:
-        notes.append(f"Bucket and rigging count as load: subtract them (bucket "
-                     f"{bucket_mass:,.0f} kg) for the hook load. Tipping lines: idler/sprocket "
-                     f"axis (front), track centre line (side).")
+        notes.append(
+            f"Bucket and rigging count as load: subtract them (bucket "
+            f"{bucket_mass:,.0f} kg) for the hook load. Tipping lines: idler/sprocket "
+            f"axis (front), track centre line (side)."
+        )
     fig.text(0.01, 0.02, "\n".join(notes), fontsize=8, va="bottom")
     return fig
 
 
-def lift_map_figure(lc: LiftCapacity, footprint: Footprint, title: str,
-                    boom_path: np.ndarray | None = None) -> Figure:
+def lift_map_figure(
+    lc: LiftCapacity, footprint: Footprint, title: str, boom_path: np.ndarray | None = None
+) -> Figure:
     """Rated capacity over radius × height, over the front and the side: filled contours,
     labelled lines [kg], hydraulic-limited region hatched; optional boom/arm polyline (k, 2)."""
     fig = Figure(figsize=(11, 5.6))
@@ -111,16 +140,27 @@ def lift_map_figure(lc: LiftCapacity, footprint: Footprint, title: str,
         with np.errstate(invalid="ignore"):
             ax.contourf(R, H, hyd, levels=[0.5, 1.5], colors="none", hatches=["..."])
         edge = footprint.tumbler_distance / 2 if name == "front" else footprint.track_gauge / 2
-        half = (footprint.track_length / 2 if name == "front"
-                else (footprint.track_gauge + footprint.shoe_width) / 2)
-        ax.plot([-half, half], [0, 0], color="0.2", lw=6, solid_capstyle="butt",
-                label="track contact")
+        half = (
+            footprint.track_length / 2
+            if name == "front"
+            else (footprint.track_gauge + footprint.shoe_width) / 2
+        )
+        ax.plot(
+            [-half, half], [0, 0], color="0.2", lw=6, solid_capstyle="butt", label="track contact"
+        )
         ax.axhline(0.0, color="0.3", lw=0.8)
         ax.axvline(edge, color="#d62728", lw=1, ls=":", label="tipping line")
         ax.axvline(0.0, color="0.3", lw=0.8, ls="-.", label="swing axis")
         if boom_path is not None:
-            ax.plot(boom_path[:, 0], boom_path[:, 1], "-o", color="0.25", lw=3, ms=4,
-                    label="boom and arm (load at 6.0 m, 1.5 m)")
+            ax.plot(
+                boom_path[:, 0],
+                boom_path[:, 1],
+                "-o",
+                color="0.25",
+                lw=3,
+                ms=4,
+                label="boom and arm (load at 6.0 m, 1.5 m)",
+            )
         ax.set_title(f"over the {name}")
         ax.set_xlabel("load radius from the swing axis [m]")
         ax.set_xlim(-half - 0.3, reach + 0.5)
@@ -130,8 +170,10 @@ def lift_map_figure(lc: LiftCapacity, footprint: Footprint, title: str,
     axs[0].set_ylabel("load point (bucket pivot) height [m]")
     cb = fig.colorbar(cf, ax=list(axs), shrink=0.8, pad=0.02)
     cb.set_label("rated lift capacity [kg]")
-    fig.suptitle(f"{title}: ISO 10567 rated lift capacity (dotted: hydraulic limit, else "
-                 f"tipping)", fontsize=11)
+    fig.suptitle(
+        f"{title}: ISO 10567 rated lift capacity (dotted: hydraulic limit, else tipping)",
+        fontsize=11,
+    )
     return fig
 
 
@@ -146,15 +188,32 @@ def digging_force_figure(bucket: ToolForce, arm: ToolForce, title: str) -> Figur
         hyd = np.array([np.nanmax(tf.hydraulic[ang == a]) for a in u])
         best = np.array([np.nanmax(tf.force[ang == a]) for a in u])
         lim = [tf.limit[ang == a][np.nanargmax(tf.force[ang == a])] for a in u]
-        ax.plot(np.degrees(u), hyd / 1e3, color="0.2", lw=2,
-                label=f"{tf.kind} cylinder at relief (weights excluded)")
+        ax.plot(
+            np.degrees(u),
+            hyd / 1e3,
+            color="0.2",
+            lw=2,
+            label=f"{tf.kind} cylinder at relief (weights excluded)",
+        )
         for name, col in _LIMIT_COLOURS.items():
             m = np.array([x == name for x in lim])
             if m.any():
-                ax.plot(np.degrees(u[m]), best[m] / 1e3, "o", ms=4, color=col,
-                        label=f"best boom/arm pose, limit {name}")
-        ax.plot(np.degrees(tf.max_pose[k]), tf.max_force / 1e3, "*", ms=16, color="k",
-                label=f"ISO 6015: {tf.max_force / 1e3:.1f} kN ({tf.max_limit})")
+                ax.plot(
+                    np.degrees(u[m]),
+                    best[m] / 1e3,
+                    "o",
+                    ms=4,
+                    color=col,
+                    label=f"best boom/arm pose, limit {name}",
+                )
+        ax.plot(
+            np.degrees(tf.max_pose[k]),
+            tf.max_force / 1e3,
+            "*",
+            ms=16,
+            color="k",
+            label=f"ISO 6015: {tf.max_force / 1e3:.1f} kN ({tf.max_limit})",
+        )
         ax.set_xlabel(f"{tf.kind} angle [deg]")
         ax.set_ylabel(f"{tf.kind} digging force at the cutting edge [kN]")
         ax.set_ylim(0, None)
@@ -176,38 +235,55 @@ def digging_force_map_figure(bucket: ToolForce, arm: ToolForce, title: str) -> F
         key = np.round(tf.angles[:, 1:3], 9)
         _, inv = np.unique(key, axis=0, return_inverse=True)
         inv = inv.ravel()
-        order = np.lexsort((tf.force, inv))          # within each pose group, force ascending
+        order = np.lexsort((tf.force, inv))  # within each pose group, force ascending
         last = np.r_[np.flatnonzero(np.diff(inv[order])), len(order) - 1]
-        idx = order[last]                            # the best bucket angle of each group
-        where = tf.tip                               # the cutting edge, for both panels
+        idx = order[last]  # the best bucket angle of each group
+        where = tf.tip  # the cutting edge, for both panels
         f = tf.force[idx] / 1e3
-        sc = ax.scatter(where[idx, 0], where[idx, 2], c=f, s=16, cmap="viridis", vmin=0,
-                        vmax=np.nanmax(f))
+        sc = ax.scatter(
+            where[idx, 0], where[idx, 2], c=f, s=16, cmap="viridis", vmin=0, vmax=np.nanmax(f)
+        )
         for name, col in _LIMIT_COLOURS.items():
             m = tf.limit[idx] == name
             if m.any() and name != f"hydraulic:{tf.kind}":
-                ax.scatter(where[idx[m], 0], where[idx[m], 2], s=42, facecolors="none",
-                           edgecolors=col, lw=0.9, label=f"limited by {name}")
-        ax.plot(*where[tf.best, [0, 2]], "*", ms=16, color="r",
-                label=f"ISO 6015 maximum {tf.max_force / 1e3:.1f} kN")
+                ax.scatter(
+                    where[idx[m], 0],
+                    where[idx[m], 2],
+                    s=42,
+                    facecolors="none",
+                    edgecolors=col,
+                    lw=0.9,
+                    label=f"limited by {name}",
+                )
+        ax.plot(
+            *where[tf.best, [0, 2]],
+            "*",
+            ms=16,
+            color="r",
+            label=f"ISO 6015 maximum {tf.max_force / 1e3:.1f} kN",
+        )
         ax.axhline(0.0, color="0.3", lw=1)
         ax.set_aspect("equal")
         ax.set_xlabel("cutting edge x [m]")
         ax.set_ylabel("cutting edge height [m]")
         ax.yaxis.set_tick_params(labelleft=True)
-        ax.set_title(f"{tf.kind} digging force" + (" (best bucket angle)"
-                                                   if tf.kind == "bucket" else ""))
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2,
-                  frameon=False)                     # below the axes, off the dots
+        ax.set_title(
+            f"{tf.kind} digging force" + (" (best bucket angle)" if tf.kind == "bucket" else "")
+        )
+        ax.legend(
+            fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2, frameon=False
+        )  # below the axes, off the dots
         ax.grid(alpha=0.3)
         fig.colorbar(sc, ax=ax, shrink=0.8, label="available force [kN]")
-    fig.suptitle(f"{title}: ISO 6015 digging force over the working range (plain dots: the "
-                 f"acting cylinder's relief governs)", fontsize=11)
+    fig.suptitle(
+        f"{title}: ISO 6015 digging force over the working range (plain dots: the "
+        f"acting cylinder's relief governs)",
+        fontsize=11,
+    )
     return fig
 
 
-def cylinder_figure(hyd: Hydraulics, lower: np.ndarray, upper: np.ndarray, title: str
-                    ) -> Figure:
+def cylinder_figure(hyd: Hydraulics, lower: np.ndarray, upper: np.ndarray, title: str) -> Figure:
     """Per cylinder against its joint angle: length with the stroke limits, and the joint
     moment at relief on the head and rod sides (the lever dL/dθ times the relief force)."""
     fig = Figure(figsize=(13, 6.4))
@@ -222,8 +298,10 @@ def cylinder_figure(hyd: Hydraulics, lower: np.ndarray, upper: np.ndarray, title
         ax.axhline(cyl.retracted_length, color="r", ls="--", lw=1, label="retracted / extended")
         ax.axhline(cyl.extended_length, color="r", ls="--", lw=1)
         ax.set_ylabel("pin-to-pin length [m]")
-        ax.set_title(f"{role}: {cyl.count} × Ø{cyl.bore * 1e3:.0f}/{cyl.rod_diameter * 1e3:.0f}"
-                     f", stroke {cyl.stroke * 1e3:.0f} mm")
+        ax.set_title(
+            f"{role}: {cyl.count} × Ø{cyl.bore * 1e3:.0f}/{cyl.rod_diameter * 1e3:.0f}"
+            f", stroke {cyl.stroke * 1e3:.0f} mm"
+        )
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
         ax = axs[1, c]
@@ -243,25 +321,35 @@ def cylinder_figure(hyd: Hydraulics, lower: np.ndarray, upper: np.ndarray, title
     return fig
 
 
-def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, title: str
-                        ) -> Figure:
+def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, title: str) -> Figure:
     """Over a cycle: working-side pressures against relief, flows, pump power and flow."""
     fig = Figure(figsize=(12, 8))
     axs = fig.subplots(3, 1, sharex=True)
-    reliefs: dict[float, list[str]] = {}   # one dashed line and label per relief pressure
+    reliefs: dict[float, list[str]] = {}  # one dashed line and label per relief pressure
     for k, role in enumerate(CYLINDER_ROLES):
         axs[0].plot(t, states.p[:, k] / 1e6, label=f"{role} cylinder")
         reliefs.setdefault(hyd.cylinder(role).relief_pressure / 1e6, []).append(role)
         axs[1].plot(t, states.Q[:, k] * 6e4, label=f"{role}")
     for relief, roles in reliefs.items():
         axs[0].axhline(relief, color="0.3", ls="--", lw=0.8)
-        axs[0].text(t[0], relief, f" {', '.join(roles)} relief {relief:.1f} MPa", fontsize=7,
-                    va="bottom", color="0.3")
-    line, = axs[0].plot(t, states.p_swing / 1e6, label="swing motor")
+        axs[0].text(
+            t[0],
+            relief,
+            f" {', '.join(roles)} relief {relief:.1f} MPa",
+            fontsize=7,
+            va="bottom",
+            color="0.3",
+        )
+    (line,) = axs[0].plot(t, states.p_swing / 1e6, label="swing motor")
     axs[0].axhline(hyd.swing.relief_pressure / 1e6, color=line.get_color(), ls="--", lw=0.8)
-    axs[0].text(t[0], hyd.swing.relief_pressure / 1e6,
-                f" swing relief {hyd.swing.relief_pressure / 1e6:.1f} MPa", fontsize=7,
-                va="bottom", color=line.get_color())
+    axs[0].text(
+        t[0],
+        hyd.swing.relief_pressure / 1e6,
+        f" swing relief {hyd.swing.relief_pressure / 1e6:.1f} MPa",
+        fontsize=7,
+        va="bottom",
+        color=line.get_color(),
+    )
     axs[1].plot(t, states.Q_swing * 6e4, label="swing")
     axs[0].set_ylabel("working pressure [MPa]\n(dashed: relief)")
     axs[1].set_ylabel("flow [L/min]\n(+ extending)")
@@ -281,8 +369,9 @@ def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, tit
     return fig
 
 
-def stability_figure(t: np.ndarray, st: StabilityResult, footprint: Footprint, title: str
-                     ) -> Figure:
+def stability_figure(
+    t: np.ndarray, st: StabilityResult, footprint: Footprint, title: str
+) -> Figure:
     """Stability margin over time (and the ratio), and the centre of pressure's path over the
     tipping rectangle and the tracks."""
     fig = Figure(figsize=(12, 4.8))
@@ -290,23 +379,44 @@ def stability_figure(t: np.ndarray, st: StabilityResult, footprint: Footprint, t
     ax = fig.add_subplot(gs[0, :2])
     ax.plot(t, st.margin, color="k", lw=1.5, label="margin (nearest tipping line)")
     i = int(np.nanargmin(st.margin))
-    ax.plot(t[i], st.margin[i], "v", color="r", ms=9,
-            label=f"minimum {st.margin[i]:.2f} m ({TIPPING_LINES[st.critical[i]]})")
+    ax.plot(
+        t[i],
+        st.margin[i],
+        "v",
+        color="r",
+        ms=9,
+        label=f"minimum {st.margin[i]:.2f} m ({TIPPING_LINES[st.critical[i]]})",
+    )
     ax.axhline(0, color="r", lw=1, ls="--")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("stability margin [m]")
     ax.grid(alpha=0.3)
     ax2 = ax.twinx()
-    ax2.plot(t, np.clip(st.ratio, 0.5, 100), color="#1f77b4", lw=1, label="ratio M_stab / M_tip (right axis)")
+    ax2.plot(
+        t,
+        np.clip(st.ratio, 0.5, 100),
+        color="#1f77b4",
+        lw=1,
+        label="ratio M_stab / M_tip (right axis)",
+    )
     ax2.set_yscale("log")
     ax2.set_ylim(0.5, 120)
     ax2.axhline(1.0, color="#1f77b4", lw=0.8, ls=":")
-    ax2.set_ylabel("stabilising / tipping moment about that line [-]\n(log; 100 = nothing tips)",
-                   color="#1f77b4")
+    ax2.set_ylabel(
+        "stabilising / tipping moment about that line [-]\n(log; 100 = nothing tips)",
+        color="#1f77b4",
+    )
     # one legend for both axes, above the plot: inside it would cover the curves
     handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
-    ax.legend(handles=handles, fontsize=8, loc="lower left", bbox_to_anchor=(0.0, 1.01),
-              ncols=3, borderaxespad=0.0, frameon=False)
+    ax.legend(
+        handles=handles,
+        fontsize=8,
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.01),
+        ncols=3,
+        borderaxespad=0.0,
+        frameon=False,
+    )
     ax = fig.add_subplot(gs[0, 2])
     for outline in footprint.track_outlines():
         ax.fill(outline[:, 0], outline[:, 1], color="0.85")
@@ -324,8 +434,9 @@ def stability_figure(t: np.ndarray, st: StabilityResult, footprint: Footprint, t
     return fig
 
 
-def stability_map_figure(radius: np.ndarray, height: np.ndarray, margin: np.ndarray,
-                         title: str, envelope=None) -> Figure:
+def stability_map_figure(
+    radius: np.ndarray, height: np.ndarray, margin: np.ndarray, title: str, envelope=None
+) -> Figure:
     """Least stability margin [m] per tip cell over every pose swept (all swing and bucket
     angles of the sweep), over tip radius × height; the colours span the data (where some
     cells tip, a diverging scale centred on 0, red below, with the 0 line drawn); with the
@@ -338,14 +449,21 @@ def stability_map_figure(radius: np.ndarray, height: np.ndarray, margin: np.ndar
     fig = Figure(figsize=(8, 6.8), layout="constrained")
     ax = fig.add_subplot()
     lo, hi = float(np.nanmin(margin)), float(np.nanmax(margin))
-    if lo < 0:       # some cells tip: red below 0, green above, 0 at the centre colour
+    if lo < 0:  # some cells tip: red below 0, green above, 0 at the centre colour
         cmap, norm = "RdYlGn", TwoSlopeNorm(0.0, vmin=lo, vmax=max(hi, -lo * 1e-3))
-    else:            # nothing tips: a sequential scale over the data (light = least margin),
+    else:  # nothing tips: a sequential scale over the data (light = least margin),
         # at least 0.1 m wide so that a margin constant to rounding shows as one colour
         pad = max(0.1 - (hi - lo), 0.0) / 2
         cmap, norm = "YlGn", Normalize(vmin=max(lo - pad, 0.0), vmax=hi + pad)
-    pc = ax.pcolormesh(radius, height, np.ma.masked_invalid(margin), cmap=cmap, norm=norm,
-                       shading="nearest", rasterized=True)
+    pc = ax.pcolormesh(
+        radius,
+        height,
+        np.ma.masked_invalid(margin),
+        cmap=cmap,
+        norm=norm,
+        shading="nearest",
+        rasterized=True,
+    )
     cell = float(radius[1] - radius[0]) if len(radius) > 1 else 0.25
     r_lo, r_hi = radius[0] - cell / 2, radius[-1] + cell / 2
     h_lo, h_hi = height[0] - cell / 2, height[-1] + cell / 2
@@ -357,22 +475,32 @@ def stability_map_figure(radius: np.ndarray, height: np.ndarray, margin: np.ndar
     else:
         ax.axhline(0, color="0.3", lw=1, label="ground (z = 0)")
     if lo < 0:
-        ax.contour(radius, height, np.nan_to_num(margin, nan=hi), levels=[0.0], colors="r",
-                   linewidths=1.2)
+        ax.contour(
+            radius, height, np.nan_to_num(margin, nan=hi), levels=[0.0], colors="r", linewidths=1.2
+        )
         ax.plot([], [], color="r", lw=1.2, label="margin = 0 (red side: tips)")
     i = np.unravel_index(np.nanargmin(margin), margin.shape)
-    ax.plot(radius[i[1]], height[i[0]], "v", color="k", mec="white", ms=10, ls="none",
-            clip_on=False, label=f"least margin {margin[i]:.2f} m")
+    ax.plot(
+        radius[i[1]],
+        height[i[0]],
+        "v",
+        color="k",
+        mec="white",
+        ms=10,
+        ls="none",
+        clip_on=False,
+        label=f"least margin {margin[i]:.2f} m",
+    )
     pad = 0.5  # [m] round the data, so the marker and the envelope sit inside the frame
     ax.set_xlim(min(r_lo, -0.5) - pad, r_hi + pad)
     ax.set_ylim(h_lo - pad, h_hi + pad)
     ax.set_aspect("equal")
     ax.set_xlabel("tip radius from the swing axis [m] (negative: behind)")
     ax.set_ylabel("tip height above the ground [m]")
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=2,
-              frameon=False)
-    label = "least stability margin [m]" + (" (< 0, red: tips)" if lo < 0 else
-                                             " (all > 0: nothing tips)")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=2, frameon=False)
+    label = "least stability margin [m]" + (
+        " (< 0, red: tips)" if lo < 0 else " (all > 0: nothing tips)"
+    )
     fig.colorbar(pc, ax=ax, shrink=0.85, label=label)
     ax.set_title(f"static stability margin over the working range\n{title}", fontsize=10)
     ax.grid(alpha=0.3)

@@ -38,8 +38,8 @@ import pandas as pd
 import pinocchio as pin
 
 from ..errors import HydraulicsError
-from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
 from ..model.loader import JOINT_ROLES, Excavator
+from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
 from .stability import Footprint
 
 try:  # Python >= 3.11
@@ -47,20 +47,43 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["CYLINDER_ROLES", "Cylinder", "DriveStates", "Hydraulics", "Pump", "SwingDrive",
-           "drive_states", "hydraulics_from_mapping", "load_hydraulics", "sidecar_path"]
+__all__ = [
+    "CYLINDER_ROLES",
+    "Cylinder",
+    "DriveStates",
+    "Hydraulics",
+    "Pump",
+    "SwingDrive",
+    "drive_states",
+    "hydraulics_from_mapping",
+    "load_hydraulics",
+    "sidecar_path",
+]
 
 CYLINDER_ROLES = ("boom", "arm", "bucket")
 SIDECAR_SUFFIX = ".hydraulics.toml"
 _TOP_KEYS = ("format", "footprint", "pump", "swing", "cylinders")
 _FOOTPRINT_KEYS = ("track_length", "tumbler_distance", "track_gauge", "shoe_width", "friction")
 _PUMP_KEYS = ("max_flow", "efficiency")
-_SWING_KEYS = ("displacement", "gear_ratio", "mechanical_efficiency", "volumetric_efficiency",
-               "relief_pressure")
-_CYL_KEYS = ("base_frame", "rod_frame", "linkage", "count", "bore", "rod_diameter",
-             "retracted_length", "stroke", "relief_pressure")
-_LINKAGE_KEYS = ("rocker_pin_frame", "link_pin_frame", "rocker_length", "link_length",
-                 "assembly")
+_SWING_KEYS = (
+    "displacement",
+    "gear_ratio",
+    "mechanical_efficiency",
+    "volumetric_efficiency",
+    "relief_pressure",
+)
+_CYL_KEYS = (
+    "base_frame",
+    "rod_frame",
+    "linkage",
+    "count",
+    "bore",
+    "rod_diameter",
+    "retracted_length",
+    "stroke",
+    "relief_pressure",
+)
+_LINKAGE_KEYS = ("rocker_pin_frame", "link_pin_frame", "rocker_length", "link_length", "assembly")
 
 
 @dataclass(frozen=True)
@@ -149,8 +172,13 @@ class SwingDrive:
 
     def max_moment(self) -> float:
         """Swing moment at relief pressure [N·m]."""
-        return (self.relief_pressure * self.displacement * self.gear_ratio
-                * self.mechanical_efficiency / (2 * np.pi))
+        return (
+            self.relief_pressure
+            * self.displacement
+            * self.gear_ratio
+            * self.mechanical_efficiency
+            / (2 * np.pi)
+        )
 
 
 @dataclass(frozen=True)
@@ -174,8 +202,9 @@ class Hydraulics:
     def cylinder(self, role: str) -> Cylinder:
         """The cylinder group of a role (boom, arm, bucket)."""
         if role not in self.cylinders:
-            raise HydraulicsError(f"no cylinder for role {role!r}; valid: "
-                                  f"{', '.join(self.cylinders)}")
+            raise HydraulicsError(
+                f"no cylinder for role {role!r}; valid: {', '.join(self.cylinders)}"
+            )
         return self.cylinders[role]
 
     def check(self, exc: Excavator, samples: int = 721) -> list[str]:
@@ -188,17 +217,23 @@ class Hydraulics:
             L, lever = cyl.length(theta)
             if np.isnan(L).any():
                 bad = theta[np.isnan(L)]
-                problems.append(f"{role}: the linkage cannot close for θ in "
-                                f"[{bad.min():+.3f}, {bad.max():+.3f}] rad")
+                problems.append(
+                    f"{role}: the linkage cannot close for θ in "
+                    f"[{bad.min():+.3f}, {bad.max():+.3f}] rad"
+                )
                 continue
             if L.min() < cyl.retracted_length - 1e-9 or L.max() > cyl.extended_length + 1e-9:
-                problems.append(f"{role}: length {L.min():.3f}–{L.max():.3f} m over the joint "
-                                f"range leaves the stroke {cyl.retracted_length:.3f}–"
-                                f"{cyl.extended_length:.3f} m")
+                problems.append(
+                    f"{role}: length {L.min():.3f}–{L.max():.3f} m over the joint "
+                    f"range leaves the stroke {cyl.retracted_length:.3f}–"
+                    f"{cyl.extended_length:.3f} m"
+                )
             if np.any(np.sign(lever) != np.sign(lever[0])) or np.any(lever == 0):
                 i = int(np.argmin(np.abs(lever)))
-                problems.append(f"{role}: the lever dL/dθ passes through zero (dead centre) "
-                                f"near θ = {theta[i]:+.3f} rad")
+                problems.append(
+                    f"{role}: the lever dL/dθ passes through zero (dead centre) "
+                    f"near θ = {theta[i]:+.3f} rad"
+                )
         return problems
 
 
@@ -217,8 +252,10 @@ def load_hydraulics(exc: Excavator, path: str | Path | None = None) -> Hydraulic
         path = sidecar_path(exc.path)
     path = Path(path)
     if not path.is_file():
-        raise HydraulicsError(f"hydraulic sidecar not found: {path} (expected next to the URDF "
-                              f"as <stem>{SIDECAR_SUFFIX}; format in models/README.md)")
+        raise HydraulicsError(
+            f"hydraulic sidecar not found: {path} (expected next to the URDF "
+            f"as <stem>{SIDECAR_SUFFIX}; format in models/README.md)"
+        )
     try:
         data = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
@@ -232,8 +269,9 @@ def _reject_unknown(table: Mapping, keys: tuple[str, ...], where: str) -> None:
         raise HydraulicsError(f"{where} {', '.join(unknown)}; valid keys: {', '.join(keys)}")
 
 
-def _table(data: Mapping, name: str, keys: tuple[str, ...], src: str,
-           optional: tuple[str, ...] = ()) -> Mapping:
+def _table(
+    data: Mapping, name: str, keys: tuple[str, ...], src: str, optional: tuple[str, ...] = ()
+) -> Mapping:
     table = data.get(name) if isinstance(data, Mapping) else None
     if not isinstance(table, Mapping):
         raise HydraulicsError(f"{src}: missing table [{name}] (keys: {', '.join(keys)})")
@@ -244,8 +282,16 @@ def _table(data: Mapping, name: str, keys: tuple[str, ...], src: str,
     return table
 
 
-def _number(table: Mapping, name: str, key: str, src: str, *, lo: float = 0.0,
-            hi: float = math.inf, lo_open: bool = True) -> float:
+def _number(
+    table: Mapping,
+    name: str,
+    key: str,
+    src: str,
+    *,
+    lo: float = 0.0,
+    hi: float = math.inf,
+    lo_open: bool = True,
+) -> float:
     v = table[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise HydraulicsError(f"{src}: [{name}] {key} = {v!r} is not a finite number")
@@ -258,15 +304,23 @@ def _number(table: Mapping, name: str, key: str, src: str, *, lo: float = 0.0,
 def _frame(exc: Excavator, name: str, key: str, value, src: str) -> int:
     model = exc.model
     if not isinstance(value, str) or not model.existFrame(value):
-        frames = sorted({f.name for f in model.frames
-                         if f.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)})
-        raise HydraulicsError(f"{src}: [{name}] {key} = {value!r} is not a frame of the URDF; "
-                              f"its frames: {', '.join(frames)}")
+        frames = sorted(
+            {
+                f.name
+                for f in model.frames
+                if f.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)
+            }
+        )
+        raise HydraulicsError(
+            f"{src}: [{name}] {key} = {value!r} is not a frame of the URDF; "
+            f"its frames: {', '.join(frames)}"
+        )
     return model.getFrameId(value)
 
 
-def _joint_frame_point(exc: Excavator, fid: int, jid: int, side: str, name: str, key: str,
-                       src: str) -> np.ndarray:
+def _joint_frame_point(
+    exc: Excavator, fid: int, jid: int, side: str, name: str, key: str, src: str
+) -> np.ndarray:
     """A fixed frame's position [m] in the joint frame of ``jid`` (at θ = 0)."""
     model = exc.model
     frame = model.frames[fid]
@@ -276,7 +330,8 @@ def _joint_frame_point(exc: Excavator, fid: int, jid: int, side: str, name: str,
             f"{src}: [{name}] {key} = {frame.name!r} is on joint "
             f"{model.names[frame.parentJoint]!r}'s body, but must be fixed to the "
             f"{'parent' if side == 'parent' else 'child'} side of joint {model.names[jid]!r} "
-            f"(the {'body before' if side == 'parent' else 'body it moves'})")
+            f"(the {'body before' if side == 'parent' else 'body it moves'})"
+        )
     p = np.array(frame.placement.translation)
     if side == "parent":
         return np.array(model.jointPlacements[jid].actInv(p))
@@ -295,8 +350,10 @@ def _cylinder(exc: Excavator, role: str, table: Mapping, src: str) -> Cylinder:
     name = f"cylinders.{role}"
     t = _table({name: table}, name, _CYL_KEYS, src, optional=("rod_frame", "linkage"))
     if ("rod_frame" in t) == ("linkage" in t):
-        raise HydraulicsError(f"{src}: [{name}] needs exactly one of rod_frame (a cylinder "
-                              f"between two links) or [{name}.linkage] (through a four-bar)")
+        raise HydraulicsError(
+            f"{src}: [{name}] needs exactly one of rod_frame (a cylinder "
+            f"between two links) or [{name}.linkage] (through a four-bar)"
+        )
     jid = exc.joint_ids[JOINT_ROLES.index(role)]
     axis = _joint_axis(exc, jid)
     count = t["count"]
@@ -309,40 +366,86 @@ def _cylinder(exc: Excavator, role: str, table: Mapping, src: str) -> Cylinder:
     retracted = _number(t, name, "retracted_length", src, hi=50.0)
     stroke = _number(t, name, "stroke", src, hi=50.0)
     if stroke >= retracted:
-        raise HydraulicsError(f"{src}: [{name}] stroke = {stroke} m must be < retracted_length "
-                              f"= {retracted} m (a cylinder is longer closed than its stroke)")
+        raise HydraulicsError(
+            f"{src}: [{name}] stroke = {stroke} m must be < retracted_length "
+            f"= {retracted} m (a cylinder is longer closed than its stroke)"
+        )
     relief = _number(t, name, "relief_pressure", src, hi=1e9)
-    base = _joint_frame_point(exc, _frame(exc, name, "base_frame", t["base_frame"], src), jid,
-                              "parent", name, "base_frame", src)
+    base = _joint_frame_point(
+        exc,
+        _frame(exc, name, "base_frame", t["base_frame"], src),
+        jid,
+        "parent",
+        name,
+        "base_frame",
+        src,
+    )
     linkage = None
     if "rod_frame" in t:
-        rod_p = _joint_frame_point(exc, _frame(exc, name, "rod_frame", t["rod_frame"], src), jid,
-                                   "child", name, "rod_frame", src)
+        rod_p = _joint_frame_point(
+            exc,
+            _frame(exc, name, "rod_frame", t["rod_frame"], src),
+            jid,
+            "child",
+            name,
+            "rod_frame",
+            src,
+        )
         geometry: CylinderGeometry = DirectCylinder(axis=axis, base=base, rod=rod_p)
     else:
         lname = f"{name}.linkage"
         lk = _table({lname: t["linkage"]}, lname, _LINKAGE_KEYS, src)
-        pp = _joint_frame_point(exc, _frame(exc, lname, "rocker_pin_frame",
-                                            lk["rocker_pin_frame"], src), jid, "parent", lname,
-                                "rocker_pin_frame", src)
-        dp = _joint_frame_point(exc, _frame(exc, lname, "link_pin_frame", lk["link_pin_frame"],
-                                            src), jid, "child", lname, "link_pin_frame", src)
+        pp = _joint_frame_point(
+            exc,
+            _frame(exc, lname, "rocker_pin_frame", lk["rocker_pin_frame"], src),
+            jid,
+            "parent",
+            lname,
+            "rocker_pin_frame",
+            src,
+        )
+        dp = _joint_frame_point(
+            exc,
+            _frame(exc, lname, "link_pin_frame", lk["link_pin_frame"], src),
+            jid,
+            "child",
+            lname,
+            "link_pin_frame",
+            src,
+        )
         if lk["assembly"] not in (1, -1) or isinstance(lk["assembly"], bool):
-            raise HydraulicsError(f"{src}: [{lname}] assembly = {lk['assembly']!r}; valid: 1 "
-                                  f"or -1 (sign of ((D − P) × (C − P))·axis)")
-        geometry = FourBarCylinder(axis=axis, base=base, rocker_pin=pp, link_pin=dp,
-                                   rocker=_number(lk, lname, "rocker_length", src, hi=50.0),
-                                   link=_number(lk, lname, "link_length", src, hi=50.0),
-                                   assembly=int(lk["assembly"]))
+            raise HydraulicsError(
+                f"{src}: [{lname}] assembly = {lk['assembly']!r}; valid: 1 "
+                f"or -1 (sign of ((D − P) × (C − P))·axis)"
+            )
+        geometry = FourBarCylinder(
+            axis=axis,
+            base=base,
+            rocker_pin=pp,
+            link_pin=dp,
+            rocker=_number(lk, lname, "rocker_length", src, hi=50.0),
+            link=_number(lk, lname, "link_length", src, hi=50.0),
+            assembly=int(lk["assembly"]),
+        )
         linkage = dict(lk)
-    return Cylinder(role=role, base_frame=t["base_frame"], rod_frame=t.get("rod_frame"),
-                    linkage=linkage, count=count, bore=bore, rod_diameter=rod,
-                    retracted_length=retracted, stroke=stroke, relief_pressure=relief,
-                    geometry=geometry)
+    return Cylinder(
+        role=role,
+        base_frame=t["base_frame"],
+        rod_frame=t.get("rod_frame"),
+        linkage=linkage,
+        count=count,
+        bore=bore,
+        rod_diameter=rod,
+        retracted_length=retracted,
+        stroke=stroke,
+        relief_pressure=relief,
+        geometry=geometry,
+    )
 
 
-def hydraulics_from_mapping(exc: Excavator, data: Mapping, source: str = "<hydraulics>"
-                            ) -> Hydraulics:
+def hydraulics_from_mapping(
+    exc: Excavator, data: Mapping, source: str = "<hydraulics>"
+) -> Hydraulics:
     """Build :class:`Hydraulics` from a parsed sidecar (the TOML's tables as a mapping)."""
     src = source
     if not isinstance(data, Mapping):
@@ -351,38 +454,47 @@ def hydraulics_from_mapping(exc: Excavator, data: Mapping, source: str = "<hydra
     if data.get("format", 1) != 1:
         raise HydraulicsError(f"{src}: format = {data['format']!r}; this version reads format 1")
     fp = _table(data, "footprint", _FOOTPRINT_KEYS, src)
-    nums = {k: _number(fp, "footprint", k, src, hi=100.0 if k != "friction" else 5.0)
-            for k in _FOOTPRINT_KEYS}
+    nums = {
+        k: _number(fp, "footprint", k, src, hi=100.0 if k != "friction" else 5.0)
+        for k in _FOOTPRINT_KEYS
+    }
     if nums["tumbler_distance"] > nums["track_length"]:
-        raise HydraulicsError(f"{src}: [footprint] tumbler_distance = "
-                              f"{nums['tumbler_distance']} m exceeds track_length = "
-                              f"{nums['track_length']} m")
+        raise HydraulicsError(
+            f"{src}: [footprint] tumbler_distance = "
+            f"{nums['tumbler_distance']} m exceeds track_length = "
+            f"{nums['track_length']} m"
+        )
     footprint = Footprint(**nums)
     pu = _table(data, "pump", _PUMP_KEYS, src)
-    pump = Pump(max_flow=_number(pu, "pump", "max_flow", src, hi=10.0),
-                efficiency=_number(pu, "pump", "efficiency", src, hi=1.0))
+    pump = Pump(
+        max_flow=_number(pu, "pump", "max_flow", src, hi=10.0),
+        efficiency=_number(pu, "pump", "efficiency", src, hi=1.0),
+    )
     sw = _table(data, "swing", _SWING_KEYS, src)
     swing = SwingDrive(
         displacement=_number(sw, "swing", "displacement", src, hi=1.0),
         gear_ratio=_number(sw, "swing", "gear_ratio", src, hi=1e5),
         mechanical_efficiency=_number(sw, "swing", "mechanical_efficiency", src, hi=1.0),
         volumetric_efficiency=_number(sw, "swing", "volumetric_efficiency", src, hi=1.0),
-        relief_pressure=_number(sw, "swing", "relief_pressure", src, hi=1e9))
+        relief_pressure=_number(sw, "swing", "relief_pressure", src, hi=1e9),
+    )
     cyls = data.get("cylinders")
     if not isinstance(cyls, Mapping):
-        raise HydraulicsError(f"{src}: missing tables [cylinders.boom], [cylinders.arm], "
-                              f"[cylinders.bucket]")
+        raise HydraulicsError(
+            f"{src}: missing tables [cylinders.boom], [cylinders.arm], [cylinders.bucket]"
+        )
     bad = [k for k in cyls if k not in CYLINDER_ROLES]
     if bad:
-        raise HydraulicsError(f"{src}: unknown cylinder role(s) {', '.join(bad)}; valid: "
-                              f"{', '.join(CYLINDER_ROLES)}")
+        raise HydraulicsError(
+            f"{src}: unknown cylinder role(s) {', '.join(bad)}; valid: {', '.join(CYLINDER_ROLES)}"
+        )
     missing = [r for r in CYLINDER_ROLES if r not in cyls]
     if missing:
-        raise HydraulicsError(f"{src}: missing table(s) "
-                              f"{', '.join(f'[cylinders.{r}]' for r in missing)}")
+        raise HydraulicsError(
+            f"{src}: missing table(s) {', '.join(f'[cylinders.{r}]' for r in missing)}"
+        )
     cylinders = {r: _cylinder(exc, r, cyls[r], src) for r in CYLINDER_ROLES}
-    return Hydraulics(cylinders=cylinders, swing=swing, pump=pump, footprint=footprint,
-                      source=src)
+    return Hydraulics(cylinders=cylinders, swing=swing, pump=pump, footprint=footprint, source=src)
 
 
 # -- states over a cycle or a set of poses ---------------------------------------------------
@@ -438,15 +550,19 @@ class DriveStates:
             "pump_power_peak_W": float(np.max(self.P_pump)),
             "pump_shaft_power_peak_W": float(np.max(self.P_shaft)),
             "pump_flow_peak_m3_s": float(np.max(self.Q_pump)),
-            "cylinder_pressure_peak_Pa": {r: float(np.max(self.p[:, k]))
-                                          for k, r in enumerate(CYLINDER_ROLES)},
-            "cylinder_force_peak_N": {r: float(np.max(np.abs(self.F[:, k])))
-                                      for k, r in enumerate(CYLINDER_ROLES)},
+            "cylinder_pressure_peak_Pa": {
+                r: float(np.max(self.p[:, k])) for k, r in enumerate(CYLINDER_ROLES)
+            },
+            "cylinder_force_peak_N": {
+                r: float(np.max(np.abs(self.F[:, k]))) for k, r in enumerate(CYLINDER_ROLES)
+            },
             "swing_pressure_peak_Pa": float(np.max(self.p_swing)),
-            "over_relief_samples": {r: int(self.over_relief[:, k].sum())
-                                    for k, r in enumerate(JOINT_ROLES)},
-            "out_of_stroke_samples": {r: int(self.out_of_stroke[:, k].sum())
-                                      for k, r in enumerate(CYLINDER_ROLES)},
+            "over_relief_samples": {
+                r: int(self.over_relief[:, k].sum()) for k, r in enumerate(JOINT_ROLES)
+            },
+            "out_of_stroke_samples": {
+                r: int(self.out_of_stroke[:, k].sum()) for k, r in enumerate(CYLINDER_ROLES)
+            },
             "over_pump_flow_samples": int(self.over_flow.sum()),
         }
         if t is not None and len(t) > 1:
@@ -461,12 +577,15 @@ class DriveStates:
 def drive_states(exc: Excavator, hyd: Hydraulics, angles, rates, moments) -> DriveStates:
     """Cylinder, swing and pump states for role-joint angles [rad], rates [rad/s] and driving
     moments [N·m], each (N, 4) in the order swing, boom, arm, bucket."""
-    angles, rates, moments = (np.atleast_2d(np.asarray(a, dtype=float))
-                              for a in (angles, rates, moments))
+    angles, rates, moments = (
+        np.atleast_2d(np.asarray(a, dtype=float)) for a in (angles, rates, moments)
+    )
     if not (angles.shape == rates.shape == moments.shape) or angles.shape[-1] != 4:
-        raise HydraulicsError(f"angles, rates and moments must all be (N, 4) (swing, boom, "
-                              f"arm, bucket); got {angles.shape}, {rates.shape}, "
-                              f"{moments.shape}")
+        raise HydraulicsError(
+            f"angles, rates and moments must all be (N, 4) (swing, boom, "
+            f"arm, bucket); got {angles.shape}, {rates.shape}, "
+            f"{moments.shape}"
+        )
     n = angles.shape[0]
     shape3 = (n, 3)
     L, lever, F, p, head, Q, P = (np.empty(shape3) for _ in range(7))
@@ -483,8 +602,9 @@ def drive_states(exc: Excavator, hyd: Hydraulics, angles, rates, moments) -> Dri
         Q[:, k] = cyl.count * np.where(ldot >= 0, cyl.head_area, cyl.rod_area) * ldot
         P[:, k] = moments[:, j] * rates[:, j]
         tol = 1e-9
-        out_of_stroke[:, k] = ~((L[:, k] >= cyl.retracted_length - tol)
-                                & (L[:, k] <= cyl.extended_length + tol))
+        out_of_stroke[:, k] = ~(
+            (L[:, k] >= cyl.retracted_length - tol) & (L[:, k] <= cyl.extended_length + tol)
+        )
         over[:, j] = ~(p[:, k] <= cyl.relief_pressure)  # NaN (open linkage) counts as over
     sw = hyd.swing
     p_sw = sw.pressure(moments[:, 0], rates[:, 0])
@@ -494,8 +614,22 @@ def drive_states(exc: Excavator, hyd: Hydraulics, angles, rates, moments) -> Dri
     over[:, 0] = p_sw > sw.relief_pressure
     Q_pump = np.abs(Q).sum(axis=1) + np.abs(q_sw)
     P_pump = np.clip(P, 0, None).sum(axis=1) + np.clip(P_sw, 0, None)
-    return DriveStates(L=L, lever=lever, F=F, p=p, head=head, Q=Q, P=P, p_swing=p_sw,
-                       Q_swing=q_sw, P_swing=P_sw, Q_pump=Q_pump, P_pump=P_pump,
-                       P_shaft=P_pump / hyd.pump.efficiency, over_relief=over,
-                       out_of_stroke=out_of_stroke, over_flow=Q_pump > hyd.pump.max_flow,
-                       pump_efficiency=hyd.pump.efficiency)
+    return DriveStates(
+        L=L,
+        lever=lever,
+        F=F,
+        p=p,
+        head=head,
+        Q=Q,
+        P=P,
+        p_swing=p_sw,
+        Q_swing=q_sw,
+        P_swing=P_sw,
+        Q_pump=Q_pump,
+        P_pump=P_pump,
+        P_shaft=P_pump / hyd.pump.efficiency,
+        over_relief=over,
+        out_of_stroke=out_of_stroke,
+        over_flow=Q_pump > hyd.pump.max_flow,
+        pump_efficiency=hyd.pump.efficiency,
+    )

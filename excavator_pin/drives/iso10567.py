@@ -27,14 +27,22 @@ import pandas as pd
 from .._repr import compact_repr
 from ..errors import ExcavatorModelError, GridError
 from ..model import kinematics as kin
-from .iso6015 import linear_limit
-from .hydraulics import Hydraulics
 from ..model.loader import JOINT_ROLES, Excavator
-from .stability import segment_centres, segment_masses, support_moments
 from ..workspace.statics import point_force_moments, static_moments
+from .hydraulics import Hydraulics
+from .iso6015 import linear_limit
+from .stability import segment_centres, segment_masses, support_moments
 
-__all__ = ["DEFAULT_HEIGHTS", "DEFAULT_RADII", "DIRECTIONS", "LiftCapacity",
-           "TIPPING_FACTOR", "HYDRAULIC_FACTOR", "lift_capacity", "load_point_pose"]
+__all__ = [
+    "DEFAULT_HEIGHTS",
+    "DEFAULT_RADII",
+    "DIRECTIONS",
+    "LiftCapacity",
+    "TIPPING_FACTOR",
+    "HYDRAULIC_FACTOR",
+    "lift_capacity",
+    "load_point_pose",
+]
 
 TIPPING_FACTOR = 0.75
 HYDRAULIC_FACTOR = 0.87
@@ -48,13 +56,13 @@ _SWING = {"front": 0.0, "side": np.pi / 2}
 class _Planar:
     """The boom–arm chain in the vertical plane of the boom (swing angle 0)."""
 
-    o3: np.ndarray   # boom pivot (x, z) [m]
+    o3: np.ndarray  # boom pivot (x, z) [m]
     l3: float
-    a3: float        # boom chord length [m] and its angle at θ_boom = 0 [rad]
+    a3: float  # boom chord length [m] and its angle at θ_boom = 0 [rad]
     l4: float
-    a4: float        # arm chord (arm pivot → bucket pivot) at zero angles
+    a4: float  # arm chord (arm pivot → bucket pivot) at zero angles
     sigma: tuple[float, float]  # planar angle = σ·θ (+1 if the axis is −y)
-    y0: float        # lateral offset of the load point [m]
+    y0: float  # lateral offset of the load point [m]
 
 
 def _planar(exc: Excavator) -> _Planar:
@@ -64,16 +72,23 @@ def _planar(exc: Excavator) -> _Planar:
     for k in (1, 2):
         ey = axes[k][1]
         if abs(abs(ey) - 1) > 1e-6:
-            raise ExcavatorModelError(f"lift capacity needs boom and arm axes along the "
-                                      f"lateral (y) axis at swing 0; the {JOINT_ROLES[k]} axis "
-                                      f"is {np.round(axes[k], 6).tolist()}")
+            raise ExcavatorModelError(
+                f"lift capacity needs boom and arm axes along the "
+                f"lateral (y) axis at swing 0; the {JOINT_ROLES[k]} axis "
+                f"is {np.round(axes[k], 6).tolist()}"
+            )
         sig.append(-float(np.sign(ey)))
     o3, o4, o5 = p[1], p[2], p[3]
     d3, d4 = o4 - o3, o5 - o4
-    return _Planar(o3=o3[[0, 2]], l3=float(np.hypot(d3[0], d3[2])),
-                   a3=float(np.arctan2(d3[2], d3[0])), l4=float(np.hypot(d4[0], d4[2])),
-                   a4=float(np.arctan2(d4[2], d4[0])), sigma=(sig[0], sig[1]),
-                   y0=float(o5[1]))
+    return _Planar(
+        o3=o3[[0, 2]],
+        l3=float(np.hypot(d3[0], d3[2])),
+        a3=float(np.arctan2(d3[2], d3[0])),
+        l4=float(np.hypot(d4[0], d4[2])),
+        a4=float(np.arctan2(d4[2], d4[0])),
+        sigma=(sig[0], sig[1]),
+        y0=float(o5[1]),
+    )
 
 
 def _wrap_into(theta: np.ndarray, lo: float, hi: float) -> np.ndarray:
@@ -145,30 +160,41 @@ class LiftCapacity:
         for d, name in enumerate(DIRECTIONS):
             for i, h in enumerate(self.height):
                 for j, r in enumerate(self.radius):
-                    rows.append(dict(direction=name, height_m=h, radius_m=r,
-                                     tipping_kg=self.tipping[d, i, j],
-                                     hydraulic_kg=self.hydraulic[d, i, j],
-                                     rated_kg=self.rated[d, i, j], limit=self.limit[d, i, j],
-                                     hydraulic_limit=self.hydraulic_limit[d, i, j],
-                                     boom_rad=self.angles[d, i, j, 1],
-                                     arm_rad=self.angles[d, i, j, 2]))
+                    rows.append(
+                        dict(
+                            direction=name,
+                            height_m=h,
+                            radius_m=r,
+                            tipping_kg=self.tipping[d, i, j],
+                            hydraulic_kg=self.hydraulic[d, i, j],
+                            rated_kg=self.rated[d, i, j],
+                            limit=self.limit[d, i, j],
+                            hydraulic_limit=self.hydraulic_limit[d, i, j],
+                            boom_rad=self.angles[d, i, j, 1],
+                            arm_rad=self.angles[d, i, j, 2],
+                        )
+                    )
         return pd.DataFrame(rows)
 
     def table(self) -> dict:
         """The chart as JSON-ready lists (None where unreachable), like a brochure's table."""
+
         def clean(a):
-            return [[None if not np.isfinite(v) else round(float(v), 1) for v in row]
-                    for row in a]
+            return [[None if not np.isfinite(v) else round(float(v), 1) for v in row] for row in a]
 
         def labels(a, ok):
-            return [[str(v) if o else None for v, o in zip(row, okr, strict=True)]
-                    for row, okr in zip(a, ok, strict=True)]
+            return [
+                [str(v) if o else None for v, o in zip(row, okr, strict=True)]
+                for row, okr in zip(a, ok, strict=True)
+            ]
 
-        out = {"load_point": "bucket pivot (arm end); bucket and rigging count as load",
-               "units": {"radius": "m", "height": "m", "capacity": "kg"},
-               "rule": "rated = min(0.75 tipping, 0.87 hydraulic) (ISO 10567)",
-               "radius_m": [float(r) for r in self.radius],
-               "height_m": [float(h) for h in self.height]}
+        out = {
+            "load_point": "bucket pivot (arm end); bucket and rigging count as load",
+            "units": {"radius": "m", "height": "m", "capacity": "kg"},
+            "rule": "rated = min(0.75 tipping, 0.87 hydraulic) (ISO 10567)",
+            "radius_m": [float(r) for r in self.radius],
+            "height_m": [float(h) for h in self.height],
+        }
         for d, name in enumerate(DIRECTIONS):
             ok = np.isfinite(self.rated[d])
             out[name] = {
@@ -176,10 +202,12 @@ class LiftCapacity:
                 "limit": labels(self.limit[d], ok),
                 "tipping_kg": clean(self.tipping[d]),
                 "hydraulic_kg": clean(self.hydraulic[d]),
-                "max_reach_m": [None if not np.isfinite(v) else round(float(v), 3)
-                                for v in self.max_reach[d]],
-                "at_max_reach_kg": [None if not np.isfinite(v) else round(float(v), 1)
-                                    for v in self.at_max_reach[d]],
+                "max_reach_m": [
+                    None if not np.isfinite(v) else round(float(v), 3) for v in self.max_reach[d]
+                ],
+                "at_max_reach_kg": [
+                    None if not np.isfinite(v) else round(float(v), 1) for v in self.at_max_reach[d]
+                ],
             }
         return out
 
@@ -192,12 +220,13 @@ def _capacity(exc: Excavator, hyd: Hydraulics, angles: np.ndarray, direction: st
     masses, _ = segment_masses(exc)
     bucket_com = segment_centres(exc, a)[:, 4]
     # the machine without its bucket: gravity, and the bucket's weight taken off again
-    off = point_force_moments(exc, a, bucket_com, np.broadcast_to(-masses[4] * g, (len(a), 3)),
-                              "bucket")
+    off = point_force_moments(
+        exc, a, bucket_com, np.broadcast_to(-masses[4] * g, (len(a), 3)), "bucket"
+    )
     gravity = static_moments(exc, a)
     weights_tau = gravity.M_static + off.M_static
     weights_support = gravity.support + off.support
-    point = kin.placements(kin.chain(exc), a).p[:, 3]           # the bucket pivot, on the arm
+    point = kin.placements(kin.chain(exc), a).p[:, 3]  # the bucket pivot, on the arm
     unit = point_force_moments(exc, a, point, np.broadcast_to(g, point.shape), "arm")  # 1 kg
     fp = hyd.footprint
     S0 = support_moments(fp, weights_support[:, :3], weights_support[:, 3:])
@@ -212,8 +241,11 @@ def _capacity(exc: Excavator, hyd: Hydraulics, angles: np.ndarray, direction: st
         _, lever = cyl.length(a[:, k])
         f_lo, f_hi = cyl.force_limits()
         m_a, m_b = cyl.count * f_lo * lever, cyl.count * f_hi * lever
-        hyd_each.append(linear_limit(weights_tau[:, k], unit.M_static[:, k],
-                                      np.minimum(m_a, m_b), np.maximum(m_a, m_b)))
+        hyd_each.append(
+            linear_limit(
+                weights_tau[:, k], unit.M_static[:, k], np.minimum(m_a, m_b), np.maximum(m_a, m_b)
+            )
+        )
     hyd_each = np.stack(hyd_each, axis=1)
     which = np.argmin(hyd_each, axis=1)
     return tipping, hyd_each[np.arange(len(which)), which], np.array(["boom", "arm"])[which]
@@ -240,8 +272,9 @@ def _max_reach(exc: Excavator, heights: np.ndarray) -> np.ndarray:
     return reach
 
 
-def lift_capacity(exc: Excavator, hyd: Hydraulics, radii=DEFAULT_RADII,
-                  heights=DEFAULT_HEIGHTS) -> LiftCapacity:
+def lift_capacity(
+    exc: Excavator, hyd: Hydraulics, radii=DEFAULT_RADII, heights=DEFAULT_HEIGHTS
+) -> LiftCapacity:
     """ISO 10567 lift chart over ``radii`` × ``heights`` [m], over the front and the side."""
     radii = np.asarray(radii, dtype=float).ravel()
     heights = np.asarray(heights, dtype=float).ravel()
@@ -272,12 +305,25 @@ def lift_capacity(exc: Excavator, hyd: Hydraulics, radii=DEFAULT_RADII,
         if okr.any():
             t, h, _ = _capacity(exc, hyd, reach_pose[okr], direction)
             at_reach[d][okr] = np.minimum(TIPPING_FACTOR * t, HYDRAULIC_FACTOR * h)
-            at_reach_lim[d][okr] = np.where(TIPPING_FACTOR * t <= HYDRAULIC_FACTOR * h,
-                                            "tipping", "hydraulic")
+            at_reach_lim[d][okr] = np.where(
+                TIPPING_FACTOR * t <= HYDRAULIC_FACTOR * h, "tipping", "hydraulic"
+            )
     rated = np.minimum(TIPPING_FACTOR * T, HYDRAULIC_FACTOR * H)
-    limit = np.where(~np.isfinite(rated), "", np.where(TIPPING_FACTOR * T <= HYDRAULIC_FACTOR * H,
-                                                        "tipping", "hydraulic"))
-    return LiftCapacity(radius=radii, height=heights, tipping=T, hydraulic=H,
-                        hydraulic_limit=Hlim, rated=rated, limit=limit, angles=angles,
-                        max_reach=np.stack([reach, reach]), at_max_reach=at_reach,
-                        at_max_reach_limit=at_reach_lim)
+    limit = np.where(
+        ~np.isfinite(rated),
+        "",
+        np.where(TIPPING_FACTOR * T <= HYDRAULIC_FACTOR * H, "tipping", "hydraulic"),
+    )
+    return LiftCapacity(
+        radius=radii,
+        height=heights,
+        tipping=T,
+        hydraulic=H,
+        hydraulic_limit=Hlim,
+        rated=rated,
+        limit=limit,
+        angles=angles,
+        max_reach=np.stack([reach, reach]),
+        at_max_reach=at_reach,
+        at_max_reach_limit=at_reach_lim,
+    )

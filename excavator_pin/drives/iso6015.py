@@ -31,11 +31,11 @@ import pandas as pd
 
 from .._repr import compact_repr
 from ..errors import HydraulicsError
-from .hydraulics import CYLINDER_ROLES, Hydraulics
 from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES, Excavator
-from .stability import support_moments
 from ..workspace.statics import point_force_moments, static_moments
+from .hydraulics import CYLINDER_ROLES, Hydraulics
+from .stability import support_moments
 
 __all__ = ["ToolForce", "iso6015", "linear_limit", "max_radius_bucket_angle"]
 
@@ -93,12 +93,17 @@ class ToolForce:
     def to_dataframe(self) -> pd.DataFrame:
         """One row per pose: angles [rad], edge position [m], each limit's force [N], the limit."""
         cols = {f"{r}_rad": self.angles[:, k] for k, r in enumerate(JOINT_ROLES)}
-        cols.update(tip_x_m=self.tip[:, 0], tip_y_m=self.tip[:, 1], tip_z_m=self.tip[:, 2],
-                    F_hydraulic_N=self.hydraulic)
+        cols.update(
+            tip_x_m=self.tip[:, 0],
+            tip_y_m=self.tip[:, 1],
+            tip_z_m=self.tip[:, 2],
+            F_hydraulic_N=self.hydraulic,
+        )
         for k, r in enumerate(CYLINDER_ROLES):
             cols[f"F_holding_{r}_N"] = self.holding[:, k]
-        cols.update(F_tipping_N=self.tipping, F_slipping_N=self.slipping, F_N=self.force,
-                    limit=self.limit)
+        cols.update(
+            F_tipping_N=self.tipping, F_slipping_N=self.slipping, F_N=self.force, limit=self.limit
+        )
         return pd.DataFrame(cols)
 
     def summary(self) -> dict:
@@ -179,8 +184,9 @@ def _slip_limit(G: np.ndarray, W: np.ndarray, mu: float) -> np.ndarray:
     return np.where(c > 0, 0.0, roots.min(axis=1))
 
 
-def iso6015(exc: Excavator, hyd: Hydraulics, kind: str, *,
-            grid: tuple[int, int, int] = (25, 25, 65)) -> ToolForce:
+def iso6015(
+    exc: Excavator, hyd: Hydraulics, kind: str, *, grid: tuple[int, int, int] = (25, 25, 65)
+) -> ToolForce:
     """ISO 6015 digging force of ``kind`` (``bucket`` or ``arm``) over a pose grid.
 
     ``grid`` gives the number of boom, arm and bucket angles spanning their limits (swing 0,
@@ -203,7 +209,7 @@ def iso6015(exc: Excavator, hyd: Hydraulics, kind: str, *,
     m_cyl = cyl.count * cyl.relief_pressure * cyl.head_area * lever  # head side at relief
     s = np.sign(m_cyl)
     hydraulic = np.nan_to_num(np.abs(m_cyl) / rho, nan=0.0)  # 0 where the linkage is open
-    direction = s[:, None] * u                      # force of the bucket on the soil
+    direction = s[:, None] * u  # force of the bucket on the soil
     unit = point_force_moments(exc, angles, tip, -direction, "bucket")  # per newton
     weights = static_moments(exc, angles)
     holding = np.full((len(angles), 3), np.inf)
@@ -215,8 +221,9 @@ def iso6015(exc: Excavator, hyd: Hydraulics, kind: str, *,
         _, lv = hc.length(angles[:, k])
         f_lo, f_hi = hc.force_limits()
         m_a, m_b = hc.count * f_lo * lv, hc.count * f_hi * lv  # moment range at relief
-        holding[:, c] = linear_limit(weights.M_static[:, k], unit.M_static[:, k],
-                                      np.minimum(m_a, m_b), np.maximum(m_a, m_b))
+        holding[:, c] = linear_limit(
+            weights.M_static[:, k], unit.M_static[:, k], np.minimum(m_a, m_b), np.maximum(m_a, m_b)
+        )
     fp = hyd.footprint
     S0 = support_moments(fp, weights.support[:, :3], weights.support[:, 3:])
     S1 = support_moments(fp, unit.support[:, :3], unit.support[:, 3:])
@@ -224,14 +231,26 @@ def iso6015(exc: Excavator, hyd: Hydraulics, kind: str, *,
         t = np.where(S1 < 0, S0 / -S1, np.inf)
     tipping = np.where((S0 < 0).any(axis=1), 0.0, t.min(axis=1))
     slipping = _slip_limit(weights.support[:, :3], unit.support[:, :3], fp.friction)
-    names = np.array([f"hydraulic:{kind}"] + [f"hydraulic:{r}" for r in CYLINDER_ROLES]
-                     + ["tipping", "slipping"])
+    names = np.array(
+        [f"hydraulic:{kind}"] + [f"hydraulic:{r}" for r in CYLINDER_ROLES] + ["tipping", "slipping"]
+    )
     allf = np.column_stack([hydraulic, holding, tipping, slipping])
     allf = np.where(np.isnan(allf), np.inf, allf)
     which = np.argmin(allf, axis=1)
     force = allf[np.arange(len(which)), which]
     best = int(np.argmax(np.where(np.isfinite(force), force, -np.inf)))
     pivot = st.p[:, JOINT_ROLES.index("bucket")]
-    return ToolForce(kind=kind, angles=angles, tip=tip, pivot=pivot, direction=direction,
-                        hydraulic=hydraulic, holding=holding, tipping=tipping,
-                        slipping=slipping, force=force, limit=names[which], best=best)
+    return ToolForce(
+        kind=kind,
+        angles=angles,
+        tip=tip,
+        pivot=pivot,
+        direction=direction,
+        hydraulic=hydraulic,
+        holding=holding,
+        tipping=tipping,
+        slipping=slipping,
+        force=force,
+        limit=names[which],
+        best=best,
+    )

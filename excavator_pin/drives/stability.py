@@ -29,9 +29,17 @@ from ..errors import ExcavatorPinError
 from ..model import kinematics as kin
 from ..model.loader import Excavator
 
-__all__ = ["TIPPING_LINES", "Footprint", "StabilityResult", "centre_of_pressure",
-           "segment_masses", "segment_centres", "stability", "stability_margin",
-           "support_moments"]
+__all__ = [
+    "TIPPING_LINES",
+    "Footprint",
+    "StabilityResult",
+    "centre_of_pressure",
+    "segment_masses",
+    "segment_centres",
+    "stability",
+    "stability_margin",
+    "support_moments",
+]
 
 TIPPING_LINES = ("front", "rear", "left", "right")
 
@@ -64,8 +72,10 @@ class Footprint:
     def track_outlines(self) -> list[np.ndarray]:
         """Outlines (5, 2) [m] of the two tracks' ground contact, for plots."""
         h, g, w = self.track_length / 2, self.track_gauge / 2, self.shoe_width / 2
-        return [np.array([[-h, y - w], [h, y - w], [h, y + w], [-h, y + w], [-h, y - w]])
-                for y in (g, -g)]
+        return [
+            np.array([[-h, y - w], [h, y - w], [h, y + w], [-h, y + w], [-h, y - w]])
+            for y in (g, -g)
+        ]
 
 
 _SEGMENTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -105,9 +115,9 @@ def segment_centres(exc: Excavator, angles) -> np.ndarray:
     _, local = segment_masses(exc)
     ch = kin.chain(exc)
     st = kin.placements(ch, np.atleast_2d(np.asarray(angles, dtype=float)))
-    rot = st.R @ np.swapaxes(ch.C, -1, -2)          # joint frames from the axis frames
+    rot = st.R @ np.swapaxes(ch.C, -1, -2)  # joint frames from the axis frames
     out = np.empty(st.p.shape[:-2] + (5, 3))
-    out[..., 0, :] = local[0]                        # the base stays at identity
+    out[..., 0, :] = local[0]  # the base stays at identity
     out[..., 1:, :] = st.p + np.einsum("...jab,jb->...ja", rot, local[1:])
     return out
 
@@ -145,13 +155,15 @@ class StabilityResult:
 
     def to_dataframe(self) -> pd.DataFrame:
         """Columns stability_margin_m, stability_ratio, cop_x_m, cop_y_m, tipping_line."""
-        return pd.DataFrame({
-            "stability_margin_m": self.margin,
-            "stability_ratio": self.ratio,
-            "cop_x_m": self.cop[:, 0],
-            "cop_y_m": self.cop[:, 1],
-            "tipping_line": np.array(TIPPING_LINES)[self.critical],
-        })
+        return pd.DataFrame(
+            {
+                "stability_margin_m": self.margin,
+                "stability_ratio": self.ratio,
+                "cop_x_m": self.cop[:, 0],
+                "cop_y_m": self.cop[:, 1],
+                "tipping_line": np.array(TIPPING_LINES)[self.critical],
+            }
+        )
 
     def summary(self, t: np.ndarray | None = None) -> dict:
         """Minimum margin (with its time and line) and minimum ratio, for summary.json."""
@@ -185,10 +197,16 @@ def stability(exc: Excavator, footprint: Footprint, angles, F, M) -> StabilityRe
     (N, 4) [rad] (the angles place the bodies' weights for the stabilising/tipping split)."""
     angles = np.atleast_2d(np.asarray(angles, dtype=float))
     F, M = np.atleast_2d(np.asarray(F, dtype=float)), np.atleast_2d(np.asarray(M, dtype=float))
-    if not (angles.shape[0] == F.shape[0] == M.shape[0]) or F.shape[1:] != (3,) \
-            or M.shape[1:] != (3,) or angles.shape[1:] != (4,):
-        raise ExcavatorPinError(f"stability: angles (N, 4), F and M (N, 3) expected; got "
-                                f"{angles.shape}, {F.shape}, {M.shape}")
+    if (
+        not (angles.shape[0] == F.shape[0] == M.shape[0])
+        or F.shape[1:] != (3,)
+        or M.shape[1:] != (3,)
+        or angles.shape[1:] != (4,)
+    ):
+        raise ExcavatorPinError(
+            f"stability: angles (N, 4), F and M (N, 3) expected; got "
+            f"{angles.shape}, {F.shape}, {M.shape}"
+        )
     S = support_moments(footprint, F, M)
     fz = np.where(F[:, 2] > 0, F[:, 2], np.nan)
     dist = S / fz[:, None]
@@ -197,18 +215,24 @@ def stability(exc: Excavator, footprint: Footprint, angles, F, M) -> StabilityRe
     margin = dist[rows, crit]
     # split of the moment about the critical line: each segment's weight, then the rest
     masses, _ = segment_masses(exc)
-    coms = segment_centres(exc, angles)                     # (N, 5, 3)
+    coms = segment_centres(exc, angles)  # (N, 5, 3)
     w = -masses[None, :, None] * np.array(exc.model.gravity.linear)  # support for each weight
-    Mw = np.cross(coms, w)                                  # (N, 5, 3)
+    Mw = np.cross(coms, w)  # (N, 5, 3)
     a, n = footprint.tipping_lines()
-    nk, ak = n[crit], a[crit]                               # (N, 2)
-    lever = np.stack([-Mw[..., 1], Mw[..., 0]], axis=-1)    # (N, 5, 2)
-    s_body = (np.einsum("njd,nd->nj", lever, nk)
-              - w[..., 2] * np.einsum("nd,nd->n", nk, ak)[:, None])
+    nk, ak = n[crit], a[crit]  # (N, 2)
+    lever = np.stack([-Mw[..., 1], Mw[..., 0]], axis=-1)  # (N, 5, 2)
+    s_body = np.einsum("njd,nd->nj", lever, nk) - w[..., 2] * np.einsum("nd,nd->n", nk, ak)[:, None]
     rest = S[rows, crit] - s_body.sum(axis=1)
     m_stab = np.clip(s_body, 0, None).sum(axis=1) + np.clip(rest, 0, None)
     m_tip = np.clip(-s_body, 0, None).sum(axis=1) + np.clip(-rest, 0, None)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(m_tip > 0, m_stab / m_tip, np.inf)
-    return StabilityResult(cop=centre_of_pressure(F, M), distance=dist, margin=margin,
-                           critical=crit, M_stab=m_stab, M_tip=m_tip, ratio=ratio)
+    return StabilityResult(
+        cop=centre_of_pressure(F, M),
+        distance=dist,
+        margin=margin,
+        critical=crit,
+        M_stab=m_stab,
+        M_tip=m_tip,
+        ratio=ratio,
+    )

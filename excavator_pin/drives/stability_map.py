@@ -36,20 +36,26 @@ class StabilityMap:
 
     def summary(self, result) -> dict:
         i = self.min_index
-        return {"stability_margin_min_m": float(self.margin[i]),
-                "pose_rad": dict(zip(("swing", "boom", "arm", "bucket"),
-                                     map(float, result.q[i]), strict=True)),
-                "tip_m": dict(zip("xyz", map(float, result.tip[i]), strict=True)),
-                "poses_tipping": int((self.margin < 0).sum())}
+        return {
+            "stability_margin_min_m": float(self.margin[i]),
+            "pose_rad": dict(
+                zip(("swing", "boom", "arm", "bucket"), map(float, result.q[i]), strict=True)
+            ),
+            "tip_m": dict(zip("xyz", map(float, result.tip[i]), strict=True)),
+            "poses_tipping": int((self.margin < 0).sum()),
+        }
 
 
-def stability_map(exc: Excavator, footprint, result, cell: float = 0.25,
-                  chunk: int = 1 << 18) -> StabilityMap:
+def stability_map(
+    exc: Excavator, footprint, result, cell: float = 0.25, chunk: int = 1 << 18
+) -> StabilityMap:
     """Stability margin of every pose of a sweep (kept per-pose arrays) and its map over the
     tip plane (signed tip radius from the swing axis × tip height, square cells [m])."""
     if result.q is None or result.support is None:
-        raise GridError("the stability map needs the sweep's per-pose arrays: run "
-                        "sweep(..., keep_poses=True) (the CLI without --no-poses)")
+        raise GridError(
+            "the stability map needs the sweep's per-pose arrays: run "
+            "sweep(..., keep_poses=True) (the CLI without --no-poses)"
+        )
     if not cell > 0:
         raise GridError(f"stability map cell = {cell!r} m must be > 0")
     # the margin alone, chunk by chunk: stability()'s per-body split would hold ~1 kB per pose
@@ -57,15 +63,17 @@ def stability_map(exc: Excavator, footprint, result, cell: float = 0.25,
     sup = result.support
     margin = np.empty(len(sup))
     for i in range(0, len(sup), chunk):
-        margin[i:i + chunk] = stability_margin(footprint, sup[i:i + chunk, :3],
-                                               sup[i:i + chunk, 3:])
+        margin[i : i + chunk] = stability_margin(
+            footprint, sup[i : i + chunk, :3], sup[i : i + chunk, 3:]
+        )
     tip = result.tip
     # forward = the world x axis turned by the swing joint, as the sweep's own radius (the
     # model's swing axis may point down: then a positive angle turns clockwise)
     q = np.asarray(result.q, dtype=float)
     fwd = frames(Chain(exc), q[:, 0], q[:, 1], q[:, 2])[3][:, :2]
     radius = np.hypot(tip[:, 0], tip[:, 1]) * np.where(
-        np.einsum("nd,nd->n", tip[:, :2], fwd) < 0, -1.0, 1.0)
+        np.einsum("nd,nd->n", tip[:, :2], fwd) < 0, -1.0, 1.0
+    )
     c0, r0 = np.floor(radius.min() / cell), np.floor(tip[:, 2].min() / cell)
     col = (np.floor(radius / cell) - c0).astype(np.int64)
     row = (np.floor(tip[:, 2] / cell) - r0).astype(np.int64)
@@ -74,9 +82,13 @@ def stability_map(exc: Excavator, footprint, result, cell: float = 0.25,
     flat = np.full(nh * nr, np.inf)
     np.minimum.at(flat, row[ok] * nr + col[ok], margin[ok])
     grid = np.where(np.isfinite(flat), flat, np.nan).reshape(nh, nr)
-    return StabilityMap(radius=(c0 + np.arange(nr) + 0.5) * cell,
-                        height=(r0 + np.arange(nh) + 0.5) * cell, cell_margin=grid,
-                        margin=margin, min_index=int(np.nanargmin(margin)))
+    return StabilityMap(
+        radius=(c0 + np.arange(nr) + 0.5) * cell,
+        height=(r0 + np.arange(nh) + 0.5) * cell,
+        cell_margin=grid,
+        margin=margin,
+        min_index=int(np.nanargmin(margin)),
+    )
 
 
 def add_sweep_stability(exc: Excavator, result, folder: str | Path) -> StabilityMap | None:
@@ -97,13 +109,20 @@ def add_sweep_stability(exc: Excavator, result, folder: str | Path) -> Stability
         smap = stability_map(exc, hyd.footprint, result)
         figs = folder / "figures"
         figs.mkdir(parents=True, exist_ok=True)
-        title = (f"{exc.model.name}, payload {result.payload:,.0f} kg, "
-                 f"{len(result.grid.swing)} swing angle(s)")
-        stability_map_figure(smap.radius, smap.height, smap.cell_margin, title,
-                             result.envelope).savefig(figs / "stability_margin.png", dpi=120)
-        np.savez_compressed(folder / "stability_map.npz", radius_m=smap.radius,
-                            height_m=smap.height, margin_min_m=smap.cell_margin,
-                            margin_m=smap.margin)
+        title = (
+            f"{exc.model.name}, payload {result.payload:,.0f} kg, "
+            f"{len(result.grid.swing)} swing angle(s)"
+        )
+        stability_map_figure(
+            smap.radius, smap.height, smap.cell_margin, title, result.envelope
+        ).savefig(figs / "stability_margin.png", dpi=120)
+        np.savez_compressed(
+            folder / "stability_map.npz",
+            radius_m=smap.radius,
+            height_m=smap.height,
+            margin_min_m=smap.cell_margin,
+            margin_m=smap.margin,
+        )
     if summary_path.is_file():
         summary = json.loads(summary_path.read_text())
         summary["stability"] = smap.summary(result) if smap is not None else {"note": note}

@@ -10,8 +10,15 @@ the procedures (``cycle``, ``workspace``), the drives or the views.
 """
 
 from .kinematics import Envelope, envelope, outer_coordinates, tip_position
-from .loader import (DEFAULT_ROLES, FRAME_ROLES, JOINT_ROLES, Excavator, Segment,
-                     default_model_path, load)
+from .loader import (
+    DEFAULT_ROLES,
+    FRAME_ROLES,
+    JOINT_ROLES,
+    Excavator,
+    Segment,
+    default_model_path,
+    load,
+)
 
 __all__ = [
     "DEFAULT_ROLES",

@@ -26,8 +26,16 @@ from xml.etree import ElementTree
 import numpy as np
 import yourdfpy
 
-__all__ = ["DEFAULT_DESIGN", "DESIGNS", "ExcavatorDesign", "Part", "hydraulics_toml", "urdf_string",
-           "write_hydraulics", "write_urdf"]
+__all__ = [
+    "DEFAULT_DESIGN",
+    "DESIGNS",
+    "ExcavatorDesign",
+    "Part",
+    "hydraulics_toml",
+    "urdf_string",
+    "write_hydraulics",
+    "write_urdf",
+]
 
 _LATERAL_AXIS = (0.0, -1.0, 0.0)
 
@@ -91,8 +99,15 @@ def _plate(name, p0, p1, thickness, width, mass, rgba, y=0.0) -> Part:
     (x0, z0), (x1, z1) = p0, p1
     length = math.hypot(x1 - x0, z1 - z0)
     pitch = -math.atan2(z1 - z0, x1 - x0)
-    return Part(name, "box", (length, width, thickness), ((x0 + x1) / 2, y, (z0 + z1) / 2), mass,
-                rgba, (0.0, pitch, 0.0))
+    return Part(
+        name,
+        "box",
+        (length, width, thickness),
+        ((x0 + x1) / 2, y, (z0 + z1) / 2),
+        mass,
+        rgba,
+        (0.0, pitch, 0.0),
+    )
 
 
 _YELLOW = (0.95, 0.72, 0.05, 1.0)
@@ -115,47 +130,47 @@ class ExcavatorDesign:
     name: str = "excavator_16t"
 
     # segment 1: undercarriage (support), frame on the ground at the swing axis
-    track_length: float = 3.75        # overall track length [m]
-    track_gauge: float = 1.99         # distance between track centres [m]
-    shoe_width: float = 0.60          # track shoe width [m]
-    track_height: float = 0.85        # [m]
-    track_mass: float = 2150.0        # each track, with frame, rollers, shoes [kg]
-    carbody_mass: float = 2055.0      # centre frame [kg]
-    swing_ring_mass: float = 300.0    # slewing ring, lower race [kg]
-    swing_height: float = 1.00        # swing bearing top above the ground [m]
+    track_length: float = 3.75  # overall track length [m]
+    track_gauge: float = 1.99  # distance between track centres [m]
+    shoe_width: float = 0.60  # track shoe width [m]
+    track_height: float = 0.85  # [m]
+    track_mass: float = 2150.0  # each track, with frame, rollers, shoes [kg]
+    carbody_mass: float = 2055.0  # centre frame [kg]
+    swing_ring_mass: float = 300.0  # slewing ring, lower race [kg]
+    swing_height: float = 1.00  # swing bearing top above the ground [m]
 
     # segment 2: upper structure, frame on the swing axis at swing_height
-    platform_mass: float = 1600.0     # revolving frame [kg]
+    platform_mass: float = 1600.0  # revolving frame [kg]
     counterweight_mass: float = 3000.0
-    counterweight_x: float = -2.17    # counterweight centre [m] (tail radius ≈ -x + 0.3)
-    engine_mass: float = 1050.0       # engine, pumps, cooling [kg]
-    tank_mass: float = 450.0          # fuel and hydraulic tanks, filled [kg]
+    counterweight_x: float = -2.17  # counterweight centre [m] (tail radius ≈ -x + 0.3)
+    engine_mass: float = 1050.0  # engine, pumps, cooling [kg]
+    tank_mass: float = 450.0  # fuel and hydraulic tanks, filled [kg]
     cab_mass: float = 700.0
-    operator_mass: float = 75.0       # ISO 7135 operator [kg]
+    operator_mass: float = 75.0  # ISO 7135 operator [kg]
     boom_foot: tuple[float, float] = (0.20, 0.90)  # boom pivot O3 (x, z) in the upper frame [m]
 
     # segment 3: boom (mono boom, bent); the chord runs from O3 to the arm pivot O4
-    boom_length: float = 5.00         # O3 → O4 [m]
+    boom_length: float = 5.00  # O3 → O4 [m]
     boom_knee: tuple[float, float] = (2.30, 0.70)  # bend point (x, z) in the boom frame [m]
-    boom_mass: float = 1250.0         # incl. boom and arm cylinders, lumped [kg]
+    boom_mass: float = 1250.0  # incl. boom and arm cylinders, lumped [kg]
 
     # segment 4: arm (stick), O4 → bucket pivot O5
-    arm_length: float = 2.80          # [m]
-    arm_tail: float = 0.75            # knuckle behind O4, arm-cylinder lever [m]
-    arm_mass: float = 680.0           # incl. bucket cylinder and linkage, lumped [kg]
+    arm_length: float = 2.80  # [m]
+    arm_tail: float = 0.75  # knuckle behind O4, arm-cylinder lever [m]
+    arm_mass: float = 680.0  # incl. bucket cylinder and linkage, lumped [kg]
 
     # segment 5: bucket, O5 → cutting-edge centre O_w
-    bucket_tip_radius: float = 1.30   # O5 → O_w [m]
-    bucket_width: float = 1.00        # outer width = cut width b [m]
-    bucket_depth: float = 0.62        # back plate offset from the O5–O_w chord [m]
-    bucket_capacity: float = 0.60     # ISO 7451 heaped capacity [m³]
-    bucket_mass: float = 540.0        # [kg]
+    bucket_tip_radius: float = 1.30  # O5 → O_w [m]
+    bucket_width: float = 1.00  # outer width = cut width b [m]
+    bucket_depth: float = 0.62  # back plate offset from the O5–O_w chord [m]
+    bucket_capacity: float = 0.60  # ISO 7451 heaped capacity [m³]
+    bucket_mass: float = 540.0  # [kg]
 
     # joint limits [rad] and speed limits [rad/s]
     boom_limits: tuple[float, float] = (-0.95, 1.05)
     arm_limits: tuple[float, float] = (-2.70, -0.55)
     bucket_limits: tuple[float, float] = (-2.55, 0.65)
-    swing_speed: float = 1.15         # 11 rpm
+    swing_speed: float = 1.15  # 11 rpm
     boom_speed: float = 0.70
     arm_speed: float = 0.80
     bucket_speed: float = 1.30
@@ -167,30 +182,30 @@ class ExcavatorDesign:
 
     # hydraulic cylinder mounting points (x, z) [m], each in the frame of the segment named
     # (tuned so that every stroke spans its joint range without a dead centre: models/README.md)
-    boom_cyl_base: tuple[float, float] = (0.42, 0.24)     # upper
-    boom_cyl_rod: tuple[float, float] = (2.24, 0.24)      # boom
-    arm_cyl_base: tuple[float, float] = (2.72, 0.83)      # boom
-    arm_cyl_rod: tuple[float, float] = (-0.72, 0.11)      # arm
-    bucket_cyl_base: tuple[float, float] = (0.35, 0.60)   # arm
+    boom_cyl_base: tuple[float, float] = (0.42, 0.24)  # upper
+    boom_cyl_rod: tuple[float, float] = (2.24, 0.24)  # boom
+    arm_cyl_base: tuple[float, float] = (2.72, 0.83)  # boom
+    arm_cyl_rod: tuple[float, float] = (-0.72, 0.11)  # arm
+    bucket_cyl_base: tuple[float, float] = (0.35, 0.60)  # arm
     bucket_rocker_pin: tuple[float, float] = (2.275, -0.05)  # arm: rocker pivot on the arm
-    bucket_link_pin: tuple[float, float] = (-0.245, 0.425) # bucket: H-link pin on the bucket
+    bucket_link_pin: tuple[float, float] = (-0.245, 0.425)  # bucket: H-link pin on the bucket
     bucket_rocker_length: float = 0.58  # rocker pivot → cylinder rod pin [m]
-    bucket_link_length: float = 0.59    # cylinder rod pin → H-link pin on the bucket [m]
+    bucket_link_length: float = 0.59  # cylinder rod pin → H-link pin on the bucket [m]
 
     # hydraulic drives, written to the sidecar <name>.hydraulics.toml (estimates, README)
     # cylinders: count, bore, rod diameter [m], retracted length pin to pin [m], stroke [m]
     boom_cyl: tuple[int, float, float, float, float] = (2, 0.105, 0.075, 1.62, 1.20)
     arm_cyl: tuple[int, float, float, float, float] = (1, 0.125, 0.090, 1.75, 1.30)
     bucket_cyl: tuple[int, float, float, float, float] = (1, 0.105, 0.075, 1.45, 1.06)
-    relief_pressure: float = 32.0e6           # implement circuits [Pa]
-    swing_motor_displacement: float = 80e-6   # [m³/rev]
-    swing_gear_ratio: float = 140.0           # motor turns per turn of the upper structure
+    relief_pressure: float = 32.0e6  # implement circuits [Pa]
+    swing_motor_displacement: float = 80e-6  # [m³/rev]
+    swing_gear_ratio: float = 140.0  # motor turns per turn of the upper structure
     swing_motor_efficiency: tuple[float, float] = (0.90, 0.95)  # mechanical, volumetric
-    swing_relief_pressure: float = 27.0e6     # [Pa]
-    pump_max_flow: float = 4.667e-3           # both pumps together [m³/s] (≈ 280 L/min)
-    pump_efficiency: float = 0.85             # overall, hydraulic power / shaft power
-    tumbler_distance: float = 3.00            # idler to sprocket centres [m] (tipping lines)
-    track_friction: float = 0.50              # track–ground friction coefficient [-]
+    swing_relief_pressure: float = 27.0e6  # [Pa]
+    pump_max_flow: float = 4.667e-3  # both pumps together [m³/s] (≈ 280 L/min)
+    pump_efficiency: float = 0.85  # overall, hydraulic power / shaft power
+    tumbler_distance: float = 3.00  # idler to sprocket centres [m] (tipping lines)
+    track_friction: float = 0.50  # track–ground friction coefficient [-]
 
     extra_parts: dict[str, tuple[Part, ...]] = field(default_factory=dict)
 
@@ -199,9 +214,21 @@ class ExcavatorDesign:
             v = getattr(self, f)
             if isinstance(v, float) and not math.isfinite(v):
                 raise ValueError(f"design field {f} = {v} is not finite")
-        for f in ("track_mass", "carbody_mass", "platform_mass", "counterweight_mass",
-                  "engine_mass", "cab_mass", "boom_mass", "arm_mass", "bucket_mass",
-                  "boom_length", "arm_length", "bucket_tip_radius", "bucket_width"):
+        for f in (
+            "track_mass",
+            "carbody_mass",
+            "platform_mass",
+            "counterweight_mass",
+            "engine_mass",
+            "cab_mass",
+            "boom_mass",
+            "arm_mass",
+            "bucket_mass",
+            "boom_length",
+            "arm_length",
+            "bucket_tip_radius",
+            "bucket_width",
+        ):
             if getattr(self, f) <= 0:
                 raise ValueError(f"design field {f} = {getattr(self, f)} must be > 0")
         for f in ("boom_limits", "arm_limits", "bucket_limits"):
@@ -235,26 +262,68 @@ class ExcavatorDesign:
     def _undercarriage(self) -> list[Part]:
         h, g = self.track_height, self.track_gauge / 2
         return [
-            Part("track_left", "box", (self.track_length, self.shoe_width, h), (0.0, g, h / 2),
-                 self.track_mass, _DARK),
-            Part("track_right", "box", (self.track_length, self.shoe_width, h), (0.0, -g, h / 2),
-                 self.track_mass, _DARK),
-            Part("carbody", "box", (1.6, 2 * g - self.shoe_width, 0.5), (0.0, 0.0, 0.62),
-                 self.carbody_mass, _DARK),
-            Part("swing_ring", "cylinder", (0.60, self.swing_height - 0.87),
-                 (0.0, 0.0, (self.swing_height + 0.87) / 2), self.swing_ring_mass, _STEEL),
+            Part(
+                "track_left",
+                "box",
+                (self.track_length, self.shoe_width, h),
+                (0.0, g, h / 2),
+                self.track_mass,
+                _DARK,
+            ),
+            Part(
+                "track_right",
+                "box",
+                (self.track_length, self.shoe_width, h),
+                (0.0, -g, h / 2),
+                self.track_mass,
+                _DARK,
+            ),
+            Part(
+                "carbody",
+                "box",
+                (1.6, 2 * g - self.shoe_width, 0.5),
+                (0.0, 0.0, 0.62),
+                self.carbody_mass,
+                _DARK,
+            ),
+            Part(
+                "swing_ring",
+                "cylinder",
+                (0.60, self.swing_height - 0.87),
+                (0.0, 0.0, (self.swing_height + 0.87) / 2),
+                self.swing_ring_mass,
+                _STEEL,
+            ),
         ]
 
     def _upper(self) -> list[Part]:
         cw = self.counterweight_x
         fx, fz = self.boom_foot
         return [
-            Part("platform", "box", (3.3, 2.50, 0.30), (-0.55, 0.0, 0.15), self.platform_mass,
-                 _YELLOW),
-            Part("counterweight", "box", (0.60, 2.50, 1.00), (cw, 0.0, 0.60),
-                 self.counterweight_mass, _DARK),
-            Part("engine_hood", "box", (1.30, 2.40, 0.85), (cw + 0.95, 0.0, 0.72),
-                 self.engine_mass, _YELLOW),
+            Part(
+                "platform",
+                "box",
+                (3.3, 2.50, 0.30),
+                (-0.55, 0.0, 0.15),
+                self.platform_mass,
+                _YELLOW,
+            ),
+            Part(
+                "counterweight",
+                "box",
+                (0.60, 2.50, 1.00),
+                (cw, 0.0, 0.60),
+                self.counterweight_mass,
+                _DARK,
+            ),
+            Part(
+                "engine_hood",
+                "box",
+                (1.30, 2.40, 0.85),
+                (cw + 0.95, 0.0, 0.72),
+                self.engine_mass,
+                _YELLOW,
+            ),
             Part("tank", "box", (0.90, 0.80, 0.85), (0.55, -0.80, 0.72), self.tank_mass, _YELLOW),
             Part("cab", "box", (1.00, 0.95, 1.55), (0.40, 0.75, 1.07), self.cab_mass, _GLASS),
             Part("operator", "sphere", (0.30,), (0.30, 0.75, 0.85), self.operator_mass, _RED),
@@ -267,16 +336,24 @@ class ExcavatorDesign:
         m1 = self.boom_mass * l1 / (l1 + l2)
         return [
             _plate("boom_lower", (0.0, 0.0), (kx, kz), 0.50, 0.40, m1, _YELLOW),
-            _plate("boom_upper", (kx, kz), (self.boom_length, 0.0), 0.45, 0.38,
-                   self.boom_mass - m1, _YELLOW),
+            _plate(
+                "boom_upper",
+                (kx, kz),
+                (self.boom_length, 0.0),
+                0.45,
+                0.38,
+                self.boom_mass - m1,
+                _YELLOW,
+            ),
         ]
 
     def _arm(self) -> list[Part]:
         t, la = self.arm_tail, self.arm_length
         return [
             _plate("arm_beam", (-t, 0.10), (la, 0.0), 0.38, 0.32, 0.85 * self.arm_mass, _YELLOW),
-            _plate("arm_knuckle", (-t, 0.10), (0.15, 0.30), 0.25, 0.34, 0.15 * self.arm_mass,
-                   _YELLOW),
+            _plate(
+                "arm_knuckle", (-t, 0.10), (0.15, 0.30), 0.25, 0.34, 0.15 * self.arm_mass, _YELLOW
+            ),
         ]
 
     def bucket_profile(self) -> list[tuple[float, float]]:
@@ -297,20 +374,35 @@ class ExcavatorDesign:
     def _bucket(self) -> list[Part]:
         prof = self.bucket_profile()
         w = self.bucket_width
-        lengths = [math.dist(a, b) for a, b in zip(prof[:-1], prof[1:])]
+        lengths = [math.dist(a, b) for a, b in zip(prof[:-1], prof[1:], strict=True)]
         shell = 0.7 * self.bucket_mass
         parts = [
             _plate(f"bucket_shell_{i}", a, b, 0.03, w, shell * li / sum(lengths), _YELLOW)
-            for i, (a, b, li) in enumerate(zip(prof[:-1], prof[1:], lengths))
+            for i, (a, b, li) in enumerate(zip(prof[:-1], prof[1:], lengths, strict=True))
         ]
         cx, cz = self.payload_centroid()
         side = (0.2 * self.bucket_mass) / 2
         for sign, nm in ((1, "left"), (-1, "right")):
-            parts.append(Part(f"bucket_side_{nm}", "box", (0.9 * self.bucket_tip_radius, 0.02,
-                              0.8 * self.bucket_depth), (cx, sign * (w / 2 - 0.01), cz), side,
-                              _YELLOW))
-        parts.append(Part("cutting_edge", "box", (0.12, w, 0.04), (self.bucket_tip_radius - 0.06,
-                          0.0, 0.02), 0.1 * self.bucket_mass, _STEEL))
+            parts.append(
+                Part(
+                    f"bucket_side_{nm}",
+                    "box",
+                    (0.9 * self.bucket_tip_radius, 0.02, 0.8 * self.bucket_depth),
+                    (cx, sign * (w / 2 - 0.01), cz),
+                    side,
+                    _YELLOW,
+                )
+            )
+        parts.append(
+            Part(
+                "cutting_edge",
+                "box",
+                (0.12, w, 0.04),
+                (self.bucket_tip_radius - 0.06, 0.0, 0.02),
+                0.1 * self.bucket_mass,
+                _STEEL,
+            )
+        )
         return parts
 
     # -- joints and fixed frames ---------------------------------------------------------------
@@ -337,18 +429,46 @@ class ExcavatorDesign:
         """Moving joints: name, type, parent, child, origin xyz [m], axis, limits."""
         fx, fz = self.boom_foot
         return [
-            dict(name="swing", parent="undercarriage", child="upper",
-                 xyz=(0.0, 0.0, self.swing_height), axis=(0.0, 0.0, 1.0),
-                 limits=(-math.pi, math.pi), speed=self.swing_speed, effort=self.swing_effort),
-            dict(name="boom", parent="upper", child="boom_link", xyz=(fx, 0.0, fz),
-                 axis=_LATERAL_AXIS, limits=self.boom_limits, speed=self.boom_speed,
-                 effort=self.boom_effort),
-            dict(name="arm", parent="boom_link", child="arm_link",
-                 xyz=(self.boom_length, 0.0, 0.0), axis=_LATERAL_AXIS, limits=self.arm_limits,
-                 speed=self.arm_speed, effort=self.arm_effort),
-            dict(name="bucket", parent="arm_link", child="bucket_link",
-                 xyz=(self.arm_length, 0.0, 0.0), axis=_LATERAL_AXIS,
-                 limits=self.bucket_limits, speed=self.bucket_speed, effort=self.bucket_effort),
+            dict(
+                name="swing",
+                parent="undercarriage",
+                child="upper",
+                xyz=(0.0, 0.0, self.swing_height),
+                axis=(0.0, 0.0, 1.0),
+                limits=(-math.pi, math.pi),
+                speed=self.swing_speed,
+                effort=self.swing_effort,
+            ),
+            dict(
+                name="boom",
+                parent="upper",
+                child="boom_link",
+                xyz=(fx, 0.0, fz),
+                axis=_LATERAL_AXIS,
+                limits=self.boom_limits,
+                speed=self.boom_speed,
+                effort=self.boom_effort,
+            ),
+            dict(
+                name="arm",
+                parent="boom_link",
+                child="arm_link",
+                xyz=(self.boom_length, 0.0, 0.0),
+                axis=_LATERAL_AXIS,
+                limits=self.arm_limits,
+                speed=self.arm_speed,
+                effort=self.arm_effort,
+            ),
+            dict(
+                name="bucket",
+                parent="arm_link",
+                child="bucket_link",
+                xyz=(self.arm_length, 0.0, 0.0),
+                axis=_LATERAL_AXIS,
+                limits=self.bucket_limits,
+                speed=self.bucket_speed,
+                effort=self.bucket_effort,
+            ),
         ]
 
 
@@ -373,17 +493,25 @@ def _link(name: str, parts: list[Part]) -> yourdfpy.Link:
         if p.shape == "box":
             geom = yourdfpy.Geometry(box=yourdfpy.Box(size=_round(p.size, 4)))
         elif p.shape == "cylinder":
-            geom = yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=round(p.size[0], 4),
-                                                               length=round(p.size[1], 4)))
+            geom = yourdfpy.Geometry(
+                cylinder=yourdfpy.Cylinder(radius=round(p.size[0], 4), length=round(p.size[1], 4))
+            )
         else:
             geom = yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=round(p.size[0], 4)))
         origin = _origin(_round(p.xyz, 4), _round(p.rpy, 6))
-        visuals.append(yourdfpy.Visual(name=p.name, origin=origin, geometry=geom,
-                                       material=yourdfpy.Material(
-                                           name=f"{name}_{p.name}",
-                                           color=yourdfpy.Color(rgba=np.array(p.rgba)))))
-    inertial = yourdfpy.Inertial(origin=_origin(_round(com)), mass=round(mass, 4),
-                                 inertia=_round(inertia, 4))
+        visuals.append(
+            yourdfpy.Visual(
+                name=p.name,
+                origin=origin,
+                geometry=geom,
+                material=yourdfpy.Material(
+                    name=f"{name}_{p.name}", color=yourdfpy.Color(rgba=np.array(p.rgba))
+                ),
+            )
+        )
+    inertial = yourdfpy.Inertial(
+        origin=_origin(_round(com)), mass=round(mass, 4), inertia=_round(inertia, 4)
+    )
     return yourdfpy.Link(name=name, inertial=inertial, visuals=visuals, collisions=collisions)
 
 
@@ -391,20 +519,42 @@ def robot(design: ExcavatorDesign = DEFAULT_DESIGN) -> yourdfpy.Robot:
     """The yourdfpy robot of a design: the design card of DESIGN.md."""
     parts = design.segment_parts()
     links = [yourdfpy.Link(name="ground")] + [_link(n, p) for n, p in parts.items()]
-    joints = [yourdfpy.Joint(name="zero_joint", type="floating", parent="ground",
-                             child="undercarriage", origin=np.eye(4))]
+    joints = [
+        yourdfpy.Joint(
+            name="zero_joint",
+            type="floating",
+            parent="ground",
+            child="undercarriage",
+            origin=np.eye(4),
+        )
+    ]
     for j in design.joints():
         lo, hi = j["limits"]
         jtype = "revolute"
-        joints.append(yourdfpy.Joint(
-            name=j["name"], type=jtype, parent=j["parent"], child=j["child"],
-            origin=_origin(_round(j["xyz"])), axis=np.array(j["axis"]),
-            limit=yourdfpy.Limit(effort=j["effort"], velocity=j["speed"], lower=round(lo, 6),
-                                 upper=round(hi, 6))))
+        joints.append(
+            yourdfpy.Joint(
+                name=j["name"],
+                type=jtype,
+                parent=j["parent"],
+                child=j["child"],
+                origin=_origin(_round(j["xyz"])),
+                axis=np.array(j["axis"]),
+                limit=yourdfpy.Limit(
+                    effort=j["effort"], velocity=j["speed"], lower=round(lo, 6), upper=round(hi, 6)
+                ),
+            )
+        )
     for name, (parent, xyz) in design.fixed_frames().items():
         links.append(yourdfpy.Link(name=name))
-        joints.append(yourdfpy.Joint(name=f"{name}_joint", type="fixed", parent=parent,
-                                     child=name, origin=_origin(_round(xyz))))
+        joints.append(
+            yourdfpy.Joint(
+                name=f"{name}_joint",
+                type="fixed",
+                parent=parent,
+                child=name,
+                origin=_origin(_round(xyz)),
+            )
+        )
     return yourdfpy.Robot(name=design.name, links=links, joints=joints)
 
 
@@ -414,9 +564,11 @@ def urdf_string(design: ExcavatorDesign = DEFAULT_DESIGN) -> str:
     text = urdf.write_xml_string()
     if isinstance(text, bytes):
         text = text.decode()
-    header = (f"<!-- Generated by excavator_pin.model.design from ExcavatorDesign(name={design.name!r})"
-              f"; total mass {design.total_mass:.1f} kg. Do not edit: regenerate with "
-              f"`python -m excavator_pin.model.design`. -->\n")
+    header = (
+        f"<!-- Generated by excavator_pin.model.design from ExcavatorDesign(name={design.name!r})"
+        f"; total mass {design.total_mass:.1f} kg. Do not edit: regenerate with "
+        f"`python -m excavator_pin.model.design`. -->\n"
+    )
     root = ElementTree.fromstring(text.encode())
     ElementTree.indent(root, space="  ")
     body = ElementTree.tostring(root, encoding="unicode")
@@ -441,7 +593,8 @@ def hydraulics_toml(design: ExcavatorDesign = DEFAULT_DESIGN) -> str:
     lines = [
         f"# Hydraulic drives and footprint of {design.name}.urdf (excavator_pin sidecar, "
         f"format 1).",
-        "# Generated by excavator_pin.model.design; regenerate with `python -m excavator_pin.model.design`.",
+        "# Generated by excavator_pin.model.design; regenerate with "
+        "`python -m excavator_pin.model.design`.",
         "# SI units: m, m², m³, Pa, m³/s. Numbers are estimates: see models/README.md.",
         "format = 1",
         "",
@@ -508,8 +661,12 @@ DESIGNS: dict[str, ExcavatorDesign] = {
     "excavator_16t": DEFAULT_DESIGN,
     # the same machine with a 0.5 m longer arm (estimates: models/README.md)
     "excavator_16t_long_arm": DEFAULT_DESIGN.replace(
-        name="excavator_16t_long_arm", arm_length=3.30, arm_mass=800.0,
-        bucket_rocker_pin=(2.775, -0.05), bucket_cyl_base=(0.85, 0.60)),
+        name="excavator_16t_long_arm",
+        arm_length=3.30,
+        arm_mass=800.0,
+        bucket_rocker_pin=(2.775, -0.05),
+        bucket_cyl_base=(0.85, 0.60),
+    ),
 }
 
 
@@ -517,8 +674,10 @@ def main(argv: list[str] | None = None) -> None:
     """Regenerate ``models/*.urdf`` (and the packaged default) from :data:`DESIGNS`."""
     import argparse
 
-    parser = argparse.ArgumentParser(prog="python -m excavator_pin.model.design",
-                                     description="Regenerate the shipped URDFs from the designs.")
+    parser = argparse.ArgumentParser(
+        prog="python -m excavator_pin.model.design",
+        description="Regenerate the shipped URDFs from the designs.",
+    )
     parser.add_argument("--models", default="models", help="folder for the URDFs [models]")
     args = parser.parse_args(argv)
     out = Path(args.models)

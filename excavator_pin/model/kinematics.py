@@ -52,15 +52,15 @@ class _Chain:
     the frames' positions in the bucket's axis frame [m].
     """
 
-    C: np.ndarray          # (4, 3, 3): joint frame → axis frame (columns u, v, e)
-    G: np.ndarray          # (4, 3, 3)
-    t: np.ndarray          # (4, 3) [m]
-    tip: np.ndarray        # (3,) [m]
-    payload: np.ndarray    # (3,) [m]
-    sign: float            # +1/-1: orientation of f = sign · normalize(e_boom × z)
-    lower: np.ndarray      # (4,) [rad], finite (continuous joints: ±π)
+    C: np.ndarray  # (4, 3, 3): joint frame → axis frame (columns u, v, e)
+    G: np.ndarray  # (4, 3, 3)
+    t: np.ndarray  # (4, 3) [m]
+    tip: np.ndarray  # (3,) [m]
+    payload: np.ndarray  # (3,) [m]
+    sign: float  # +1/-1: orientation of f = sign · normalize(e_boom × z)
+    lower: np.ndarray  # (4,) [rad], finite (continuous joints: ±π)
     upper: np.ndarray
-    tip_radius: float      # |O5 → O_w| [m]
+    tip_radius: float  # |O5 → O_w| [m]
     plane_signs: np.ndarray  # (3,) dψ/dθ of boom, arm, bucket (±1 for a planar chain)
 
 
@@ -100,9 +100,18 @@ def chain(exc: Excavator) -> _Chain:
     payload = c_prev.T @ np.asarray(bucket.actInv(data.oMf[exc.payload_frame].translation))
     lower = np.where(np.isfinite(exc.lower), exc.lower, -math.pi)
     upper = np.where(np.isfinite(exc.upper), exc.upper, math.pi)
-    ch = _Chain(C=np.array(C), G=np.array(G), t=np.array(t), tip=tip, payload=payload,
-                sign=1.0, lower=lower, upper=upper, tip_radius=float(np.linalg.norm(tip)),
-                plane_signs=np.ones(3))
+    ch = _Chain(
+        C=np.array(C),
+        G=np.array(G),
+        t=np.array(t),
+        tip=tip,
+        payload=payload,
+        sign=1.0,
+        lower=lower,
+        upper=upper,
+        tip_radius=float(np.linalg.norm(tip)),
+        plane_signs=np.ones(3),
+    )
     # orient the digging plane: f points from the boom foot towards the arm pivot at mid range
     mid = np.array([0.0, *(0.5 * (lower[1:] + upper[1:]))])
     st = placements(ch, mid)
@@ -194,8 +203,13 @@ def placements(ch: _Chain, angles: np.ndarray) -> ChainState:
     R, p, tip, payload = fk_component_major(ch, flat)
     R = np.moveaxis(R, -1, 0).reshape(shape + (4, 3, 3))
     p = np.moveaxis(p, -1, 0).reshape(shape + (4, 3))
-    return ChainState(R=R, p=p, axis=R[..., :, :, 2], tip=tip.T.reshape(shape + (3,)),
-                      payload=payload.T.reshape(shape + (3,)))
+    return ChainState(
+        R=R,
+        p=p,
+        axis=R[..., :, :, 2],
+        tip=tip.T.reshape(shape + (3,)),
+        payload=payload.T.reshape(shape + (3,)),
+    )
 
 
 def _forward(ch: _Chain, st: ChainState) -> np.ndarray:
@@ -209,8 +223,9 @@ def tip_position(exc: Excavator, angles: np.ndarray) -> np.ndarray:
     return placements(chain(exc), _check_angles(angles)).tip
 
 
-def plane_coordinates(ch: _Chain, st: ChainState, points: np.ndarray) -> tuple[np.ndarray,
-                                                                                np.ndarray]:
+def plane_coordinates(
+    ch: _Chain, st: ChainState, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """(radius, height) [m] of world points (..., k, 3) in the digging plane of poses (...)."""
     f = _forward(ch, st)
     rel = points - st.p[..., 0, None, :]
@@ -225,8 +240,9 @@ def _outer(ch: _Chain, st: ChainState):
     return radius, st.tip[..., 2].copy(), angle
 
 
-def outer_coordinates(exc: Excavator, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                   np.ndarray]:
+def outer_coordinates(
+    exc: Excavator, angles: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Outer coordinates of the tip for role-joint angles (..., 4) [rad].
 
     Returns (radius [m], height [m], cutting angle [rad]) arrays of shape (...), as defined in
@@ -241,8 +257,9 @@ def outer_coordinates(exc: Excavator, angles: np.ndarray) -> tuple[np.ndarray, n
 def _check_angles(angles) -> np.ndarray:
     angles = np.asarray(angles, dtype=float)
     if angles.ndim == 0 or angles.shape[-1] != 4:
-        raise ValueError(f"angles must have 4 columns (swing, boom, arm, bucket), got shape "
-                         f"{angles.shape}")
+        raise ValueError(
+            f"angles must have 4 columns (swing, boom, arm, bucket), got shape {angles.shape}"
+        )
     return angles
 
 
@@ -267,13 +284,13 @@ def _residual(ch, x, swing, target):
     flat = x.reshape(-1, 3).T
     full = np.vstack([np.full(flat.shape[1], swing), flat])
     r, z, psi = _outer_fast(ch, full)
-    out = np.stack([r - target[0], z - target[1], ch.tip_radius * _wrap(psi - target[2])],
-                   axis=-1)
+    out = np.stack([r - target[0], z - target[1], ch.tip_radius * _wrap(psi - target[2])], axis=-1)
     return out.reshape(x.shape[:-1] + (3,))
 
 
-def inverse(exc: Excavator, radius: float, height: float, cutting_angle: float,
-            swing: float = 0.0) -> np.ndarray:
+def inverse(
+    exc: Excavator, radius: float, height: float, cutting_angle: float, swing: float = 0.0
+) -> np.ndarray:
     """Role-joint angles (4,) [rad] that put the tip at outer coordinates, within the limits.
 
     ``radius`` [m], ``height`` [m], ``cutting_angle`` [rad] as in :func:`outer_coordinates`;
@@ -286,17 +303,21 @@ def inverse(exc: Excavator, radius: float, height: float, cutting_angle: float,
     ch = chain(exc)
     target = np.array([radius, height, cutting_angle], dtype=float)
     if not np.all(np.isfinite(target)) or not math.isfinite(swing):
-        raise UnreachableError(f"outer coordinates must be finite: radius {radius} m, height "
-                               f"{height} m, cutting angle {cutting_angle} rad, swing {swing} rad")
+        raise UnreachableError(
+            f"outer coordinates must be finite: radius {radius} m, height "
+            f"{height} m, cutting angle {cutting_angle} rad, swing {swing} rad"
+        )
     if not exc.continuous[0] and not ch.lower[0] <= swing <= ch.upper[0]:
         off = max(ch.lower[0] - swing, swing - ch.upper[0])
-        raise UnreachableError(f"swing {swing:.4f} rad is {off:.4f} rad outside the swing joint "
-                               f"limits [{ch.lower[0]:.4f}, {ch.upper[0]:.4f}] rad")
+        raise UnreachableError(
+            f"swing {swing:.4f} rad is {off:.4f} rad outside the swing joint "
+            f"limits [{ch.lower[0]:.4f}, {ch.upper[0]:.4f}] rad"
+        )
     x, res = _solve(ch, swing, target)
     err = np.linalg.norm(res[..., :2], axis=-1) + np.abs(res[..., 2])
     ok = err < 1e-9
     if not ok.any():
-        best = int(np.argmin(np.sum(res ** 2, axis=-1)))
+        best = int(np.argmin(np.sum(res**2, axis=-1)))
         dist = float(np.linalg.norm(res[best, :2]))
         dang = float(res[best, 2] / ch.tip_radius)
         reach = _outer(ch, placements(ch, np.array([swing, *x[best]])))
@@ -304,7 +325,8 @@ def inverse(exc: Excavator, radius: float, height: float, cutting_angle: float,
             f"target radius {radius:.3f} m, height {height:.3f} m, cutting angle "
             f"{cutting_angle:.3f} rad is out of reach: the nearest pose within the joint limits "
             f"is {dist:.3f} m away (radius {float(reach[0]):.3f} m, height "
-            f"{float(reach[1]):.3f} m) with its cutting angle {abs(dang):.3f} rad off")
+            f"{float(reach[1]):.3f} m) with its cutting angle {abs(dang):.3f} rad off"
+        )
     mid = 0.5 * (ch.lower[1:] + ch.upper[1:])
     span = ch.upper[1:] - ch.lower[1:]
     cand = x[ok]
@@ -320,8 +342,11 @@ def _solve(ch: _Chain, swing: float, target: np.ndarray, iterations: int = 60):
     """
     lo, hi = ch.lower[1:], ch.upper[1:]
     grid = [lo + (hi - lo) * f for f in (0.15, 0.5, 0.85)]
-    x = np.array(np.meshgrid(*[[g[j] for g in grid] for j in range(3)],
-                             indexing="ij")).reshape(3, -1).T.copy()
+    x = (
+        np.array(np.meshgrid(*[[g[j] for g in grid] for j in range(3)], indexing="ij"))
+        .reshape(3, -1)
+        .T.copy()
+    )
     eps = 1e-6
     offsets = np.vstack([np.zeros(3), eps * np.eye(3), -eps * np.eye(3)])  # (7, 3)
 
@@ -331,7 +356,7 @@ def _solve(ch: _Chain, swing: float, target: np.ndarray, iterations: int = 60):
         return r[:, 0], jac
 
     res, jac = evaluate(x)
-    cost = np.sum(res ** 2, axis=-1)
+    cost = np.sum(res**2, axis=-1)
     lam = np.full(len(x), 1e-2)
     active = np.ones(len(x), dtype=bool)
     stall = np.zeros(len(x), dtype=int)
@@ -346,13 +371,17 @@ def _solve(ch: _Chain, swing: float, target: np.ndarray, iterations: int = 60):
         step = -np.linalg.solve(jtj + lam[idx, None, None] * np.eye(3) * diag, g[..., None])
         x_new = np.clip(x[idx] + step[..., 0], lo, hi)
         res_new, jac_new = evaluate(x_new)
-        cost_new = np.sum(res_new ** 2, axis=-1)
+        cost_new = np.sum(res_new**2, axis=-1)
         better = cost_new < cost[idx]
         gain = (cost[idx] - cost_new) / np.maximum(cost[idx], 1e-300)
         stall[idx] = np.where(better & (gain > 0.05), 0, stall[idx] + 1)
         acc = idx[better]
-        x[acc], res[acc], jac[acc], cost[acc] = (x_new[better], res_new[better],
-                                                 jac_new[better], cost_new[better])
+        x[acc], res[acc], jac[acc], cost[acc] = (
+            x_new[better],
+            res_new[better],
+            jac_new[better],
+            cost_new[better],
+        )
         lam[idx] = np.clip(np.where(better, lam[idx] * 0.3, lam[idx] * 10.0), 1e-12, 1e12)
         # done: converged, or stalled (a bounded local minimum: no more progress)
         active = (cost > 1e-26) & (stall < 5)
@@ -391,18 +420,27 @@ class Envelope:
 
     def to_dict(self) -> dict[str, float]:
         """The ISO 7135 figures with units in the keys (JSON-ready)."""
-        return {"max_reach_ground_m": self.max_reach_ground,
-                "max_digging_depth_m": self.max_digging_depth,
-                "max_dump_height_m": self.max_dump_height,
-                "max_cutting_height_m": self.max_cutting_height,
-                "max_pivot_height_m": self.max_pivot_height}
+        return {
+            "max_reach_ground_m": self.max_reach_ground,
+            "max_digging_depth_m": self.max_digging_depth,
+            "max_dump_height_m": self.max_dump_height,
+            "max_cutting_height_m": self.max_cutting_height,
+            "max_pivot_height_m": self.max_pivot_height,
+        }
 
 
 _ENVELOPES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _zoom(fun, lo, hi, n: int = 7, rounds: int = 40, start: np.ndarray | None = None,
-          start_values: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+def _zoom(
+    fun,
+    lo,
+    hi,
+    n: int = 7,
+    rounds: int = 40,
+    start: np.ndarray | None = None,
+    start_values: np.ndarray | None = None,
+) -> tuple[float, np.ndarray]:
     """Maximise fun(x (m, d)) over the box [lo, hi]: best of ``start`` points (or a 25-point
     grid per axis), then grids of n points per axis zooming in on the best point."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
@@ -473,8 +511,9 @@ def envelope(exc: Excavator, swing: float = 0.0, *, cell: float = 0.02) -> Envel
     cut_height, _ = _zoom(lambda x: rz(x)[1], lo, hi, start=grid, start_values=z)
 
     def pivot_height(x):
-        full = np.concatenate([np.full(x.shape[:-1] + (1,), swing), x,
-                               np.zeros(x.shape[:-1] + (1,))], axis=-1)
+        full = np.concatenate(
+            [np.full(x.shape[:-1] + (1,), swing), x, np.zeros(x.shape[:-1] + (1,))], axis=-1
+        )
         return placements(ch, full).p[..., 3, 2]
 
     pivot, ba = _zoom(pivot_height, lo[:2], hi[:2])
@@ -486,10 +525,16 @@ def envelope(exc: Excavator, swing: float = 0.0, *, cell: float = 0.02) -> Envel
     _, k_hang = _zoom(hanging, lo[2:], hi[2:])
     dump = float(rz(np.array([*ba, *k_hang]))[1])
     reach = _reach_ground(ch, swing, lo, hi, o3r, o3z, poly)
-    env = Envelope(radius=poly[:, 0].copy(), height=poly[:, 1].copy(),
-                   max_reach_ground=float(reach), max_digging_depth=float(depth),
-                   max_dump_height=dump, max_cutting_height=float(cut_height),
-                   max_pivot_height=float(pivot), swing=float(swing))
+    env = Envelope(
+        radius=poly[:, 0].copy(),
+        height=poly[:, 1].copy(),
+        max_reach_ground=float(reach),
+        max_digging_depth=float(depth),
+        max_dump_height=dump,
+        max_cutting_height=float(cut_height),
+        max_pivot_height=float(pivot),
+        swing=float(swing),
+    )
     per[key] = env
     return env
 
@@ -504,8 +549,10 @@ def _outline(ch, rz, lo, hi, o3r, o3z, cell) -> np.ndarray:
     lever_bucket = ch.tip_radius
     na = max(3, int(math.ceil((hi[1] - lo[1]) * lever_arm / cell)) + 1)
     nk = max(3, int(math.ceil((hi[2] - lo[2]) * lever_bucket / cell)) + 1)
-    ak = np.stack(np.meshgrid(np.linspace(lo[1], hi[1], na), np.linspace(lo[2], hi[2], nk),
-                              indexing="ij"), axis=-1).reshape(-1, 2)
+    ak = np.stack(
+        np.meshgrid(np.linspace(lo[1], hi[1], na), np.linspace(lo[2], hi[2], nk), indexing="ij"),
+        axis=-1,
+    ).reshape(-1, 2)
     r, z, _ = rz(np.concatenate([np.full((len(ak), 1), b_ref), ak], axis=-1))
     rho = np.hypot(r - o3r, z - o3z)
     phi = np.arctan2(z - o3z, r - o3r)
@@ -526,7 +573,7 @@ def _outline(ch, rz, lo, hi, o3r, o3z, cell) -> np.ndarray:
     # the boom turns every point through the sweep: a running OR along φ over n_sweep cells
     c = np.concatenate([np.zeros((1, nrho), int), np.cumsum(occ, axis=0)], axis=0)
     shifted = np.zeros_like(c)
-    shifted[n_sweep + 1:] = c[:-(n_sweep + 1)] if n_sweep + 1 < len(c) else 0
+    shifted[n_sweep + 1 :] = c[: -(n_sweep + 1)] if n_sweep + 1 < len(c) else 0
     region = (c - shifted)[1:] > 0
     phis = phi0 + (np.arange(nphi) + 0.5) * dphi + centre
     rhos = (np.arange(nrho) - 1 + 0.5) * drho
@@ -546,6 +593,7 @@ def _outline(ch, rz, lo, hi, o3r, o3z, cell) -> np.ndarray:
 
 def _close(occ: np.ndarray) -> np.ndarray:
     """Binary closing with a 3 × 3 square (fills one-cell gaps between samples)."""
+
     def dilate(a):
         out = a.copy()
         out[1:] |= a[:-1]
@@ -568,8 +616,9 @@ def _reach_ground(ch, swing, lo, hi, o3r, o3z, poly) -> float:
     sigma = ch.plane_signs[0]
 
     def reach(x):
-        full = np.concatenate([np.full(x.shape[:-1] + (1,), swing),
-                               np.full(x.shape[:-1] + (1,), b_ref), x], axis=-1)
+        full = np.concatenate(
+            [np.full(x.shape[:-1] + (1,), swing), np.full(x.shape[:-1] + (1,), b_ref), x], axis=-1
+        )
         r, z, _ = _outer(ch, placements(ch, full))
         rho = np.hypot(r - o3r, z - o3z)
         with np.errstate(invalid="ignore"):
@@ -588,6 +637,8 @@ def _reach_ground(ch, swing, lo, hi, o3r, o3z, poly) -> float:
     cross = np.nonzero(s[:-1] * s[1:] <= 0)[0]
     if len(cross) == 0:
         return float("nan")
-    xs = [r[i] - z[i] * (r[i + 1] - r[i]) / (z[i + 1] - z[i]) if z[i + 1] != z[i] else r[i]
-          for i in cross]
+    xs = [
+        r[i] - z[i] * (r[i + 1] - r[i]) / (z[i + 1] - z[i]) if z[i + 1] != z[i] else r[i]
+        for i in cross
+    ]
     return float(max(xs))

@@ -30,15 +30,24 @@ __all__ = ["DEFAULT_ROLES", "Excavator", "JOINT_ROLES", "Segment", "default_mode
 JOINT_ROLES = ("swing", "boom", "arm", "bucket")
 FRAME_ROLES = ("tip", "payload")
 DEFAULT_ROLES: Mapping[str, str] = {
-    "swing": "swing", "boom": "boom", "arm": "arm", "bucket": "bucket",
-    "tip": "bucket_tip", "payload": "bucket_payload",
+    "swing": "swing",
+    "boom": "boom",
+    "arm": "arm",
+    "bucket": "bucket",
+    "tip": "bucket_tip",
+    "payload": "bucket_payload",
 }
 _SEGMENT_NAMES = ("undercarriage", "upper", "boom", "arm", "bucket")
 _FLOAT_ATTRS = {
-    "origin": ("xyz", "rpy"), "mass": ("value",), "axis": ("xyz",),
+    "origin": ("xyz", "rpy"),
+    "mass": ("value",),
+    "axis": ("xyz",),
     "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
-    "limit": ("lower", "upper", "effort", "velocity"), "box": ("size",),
-    "cylinder": ("radius", "length"), "sphere": ("radius",), "mesh": ("scale",),
+    "limit": ("lower", "upper", "effort", "velocity"),
+    "box": ("size",),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+    "mesh": ("scale",),
 }
 
 
@@ -120,10 +129,11 @@ class Excavator:
         """
         angles = np.asarray(angles, dtype=float)
         if angles.shape[-1] != 4:
-            raise ValueError(f"angles must have 4 columns (swing, boom, arm, bucket), "
-                             f"got shape {angles.shape}")
+            raise ValueError(
+                f"angles must have 4 columns (swing, boom, arm, bucket), got shape {angles.shape}"
+            )
         q = np.broadcast_to(pin.neutral(self.model), angles.shape[:-1] + (self.model.nq,)).copy()
-        for k, (iq, unbounded) in enumerate(zip(self.idx_q, self.continuous)):
+        for k, (iq, unbounded) in enumerate(zip(self.idx_q, self.continuous, strict=True)):
             if unbounded:
                 q[..., iq] = np.cos(angles[..., k])
                 q[..., iq + 1] = np.sin(angles[..., k])
@@ -135,7 +145,7 @@ class Excavator:
         """Role-joint angles [rad] (..., 4) of Pinocchio configuration(s) q (..., nq)."""
         q = np.asarray(q, dtype=float)
         out = np.empty(q.shape[:-1] + (4,))
-        for k, (iq, unbounded) in enumerate(zip(self.idx_q, self.continuous)):
+        for k, (iq, unbounded) in enumerate(zip(self.idx_q, self.continuous, strict=True)):
             out[..., k] = np.arctan2(q[..., iq + 1], q[..., iq]) if unbounded else q[..., iq]
         return out
 
@@ -162,16 +172,26 @@ class Excavator:
             else:
                 e = np.asarray(data.joints[jid].S).reshape(6, -1)[3:6, 0].copy()
             inertia = model.inertias[jid]
-            rows.append(Segment(index=i + 1, name=_SEGMENT_NAMES[i], joint=model.names[jid],
-                                e=e, s=np.array(s), t=np.array(inertia.lever),
-                                m=float(inertia.mass), J=np.array(inertia.inertia)))
+            rows.append(
+                Segment(
+                    index=i + 1,
+                    name=_SEGMENT_NAMES[i],
+                    joint=model.names[jid],
+                    e=e,
+                    s=np.array(s),
+                    t=np.array(inertia.lever),
+                    m=float(inertia.mass),
+                    J=np.array(inertia.inertia),
+                )
+            )
         return tuple(rows)
 
 
 def _parse(path: Path) -> ElementTree.Element:
     if path.is_dir():
-        raise ExcavatorModelError(f"URDF file not found: {path} is a directory; give the "
-                                  f".urdf file in it")
+        raise ExcavatorModelError(
+            f"URDF file not found: {path} is a directory; give the .urdf file in it"
+        )
     if not path.is_file():
         raise ExcavatorModelError(f"URDF file not found: {path}")
     try:
@@ -204,7 +224,8 @@ def _check_numbers(root: ElementTree.Element) -> None:
                 ) from None
             if not all(math.isfinite(v) for v in values):
                 raise ExcavatorModelError(
-                    f"{_owner(el, parents)}: <{el.tag} {attr}={text!r}> is not finite")
+                    f"{_owner(el, parents)}: <{el.tag} {attr}={text!r}> is not finite"
+                )
 
 
 def _check_inertials(root: ElementTree.Element) -> None:
@@ -220,20 +241,29 @@ def _check_inertials(root: ElementTree.Element) -> None:
         if mass == 0:
             continue
         el = inertial.find("inertia")
-        g = {k: float(el.get(k, "0")) if el is not None else 0.0
-             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        inertia = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
-                            [g["ixz"], g["iyz"], g["izz"]]])
+        g = {
+            k: float(el.get(k, "0")) if el is not None else 0.0
+            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        }
+        inertia = np.array(
+            [
+                [g["ixx"], g["ixy"], g["ixz"]],
+                [g["ixy"], g["iyy"], g["iyz"]],
+                [g["ixz"], g["iyz"], g["izz"]],
+            ]
+        )
         principal = np.linalg.eigvalsh(inertia)
         if principal[0] <= 0:
             raise ExcavatorModelError(
                 f"link {name!r}: inertia is not positive definite (principal moments "
-                f"{np.round(principal, 6).tolist()} kg·m²)")
+                f"{np.round(principal, 6).tolist()} kg·m²)"
+            )
         a, b, c = principal
         if a + b < c * (1 - 1e-9):
             raise ExcavatorModelError(
                 f"link {name!r}: inertia breaks the triangle inequality (principal moments "
-                f"{np.round(principal, 6).tolist()} kg·m²: {a:g} + {b:g} < {c:g})")
+                f"{np.round(principal, 6).tolist()} kg·m²: {a:g} + {b:g} < {c:g})"
+            )
 
 
 def _package_dirs(path: Path, extra) -> list[Path]:
@@ -244,14 +274,14 @@ def _package_dirs(path: Path, extra) -> list[Path]:
 
 def _resolve_mesh(filename: str, path: Path, dirs: list[Path]) -> Path | None:
     if filename.startswith("package://"):
-        package, _, rest = filename[len("package://"):].partition("/")
+        package, _, rest = filename[len("package://") :].partition("/")
         for d in dirs:
             for cand in (d / package / rest, d / rest if d.name == package else None):
                 if cand is not None and cand.is_file():
                     return cand
         return None
     if filename.startswith("file://"):
-        cand = Path(filename[len("file://"):])
+        cand = Path(filename[len("file://") :])
     else:
         cand = Path(filename) if os.path.isabs(filename) else path.parent / filename
     return cand if cand.is_file() else None
@@ -267,9 +297,12 @@ def _drop_missing_meshes(root: ElementTree.Element, path: Path, dirs: list[Path]
                     continue
                 found = _resolve_mesh(mesh.get("filename", ""), path, dirs)
                 if found is None:
-                    warnings.warn(f"link {link.get('name')!r}: mesh {mesh.get('filename')!r} not "
-                                  f"found; the {kind} is left out", ExcavatorModelWarning,
-                                  stacklevel=3)
+                    warnings.warn(
+                        f"link {link.get('name')!r}: mesh {mesh.get('filename')!r} not "
+                        f"found; the {kind} is left out",
+                        ExcavatorModelWarning,
+                        stacklevel=3,
+                    )
                     link.remove(el)
                 else:
                     mesh.set("filename", str(found))
@@ -281,26 +314,38 @@ def _is_revolute(joint: pin.JointModel) -> bool:
 
 
 def _role_joint(model: pin.Model, role: str, name: str) -> int:
-    revolute = [n for n, j in zip(model.names[1:], model.joints[1:]) if _is_revolute(j)]
+    revolute = [
+        n for n, j in zip(model.names[1:], model.joints[1:], strict=True) if _is_revolute(j)
+    ]
     if not model.existJointName(name):
-        others = [n for n, j in zip(model.names[1:], model.joints[1:])
-                  if j.shortname() != "JointModelFreeFlyer"]  # the zero joint has no role
-        raise ExcavatorModelError(f"role {role!r}: no joint {name!r} in the URDF; its joints "
-                                  f"are: {', '.join(others) or '(none)'}")
+        others = [
+            n
+            for n, j in zip(model.names[1:], model.joints[1:], strict=True)
+            if j.shortname() != "JointModelFreeFlyer"
+        ]  # the zero joint has no role
+        raise ExcavatorModelError(
+            f"role {role!r}: no joint {name!r} in the URDF; its joints "
+            f"are: {', '.join(others) or '(none)'}"
+        )
     jid = model.getJointId(name)
     if not _is_revolute(model.joints[jid]):
         raise ExcavatorModelError(
             f"role {role!r}: joint {name!r} is {model.joints[jid].shortname()}, but a revolute "
             f"or continuous joint is needed; the revolute joints are: "
-            f"{', '.join(revolute) or '(none)'}")
+            f"{', '.join(revolute) or '(none)'}"
+        )
     return jid
 
 
 def _role_frame(model: pin.Model, role: str, name: str) -> int:
-    names = [f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)]
+    names = [
+        f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)
+    ]
     if not model.existFrame(name):
-        raise ExcavatorModelError(f"role {role!r}: no frame {name!r} in the URDF; its links and "
-                                  f"fixed joints are: {', '.join(dict.fromkeys(names))}")
+        raise ExcavatorModelError(
+            f"role {role!r}: no frame {name!r} in the URDF; its links and "
+            f"fixed joints are: {', '.join(dict.fromkeys(names))}"
+        )
     if model.existFrame(name, pin.FrameType.BODY):
         return model.getFrameId(name, pin.FrameType.BODY)
     return model.getFrameId(name)
@@ -313,13 +358,16 @@ def _check_limits(root: ElementTree.Element) -> None:
             continue
         name, limit = joint.get("name"), joint.find("limit")
         if limit is None or limit.get("lower") is None or limit.get("upper") is None:
-            raise ExcavatorModelError(f"joint {name!r} ({joint.get('type')}) has no position "
-                                      f"limits <limit lower=... upper=...>; give them in radians"
-                                      f" (or make it a continuous joint)")
+            raise ExcavatorModelError(
+                f"joint {name!r} ({joint.get('type')}) has no position "
+                f"limits <limit lower=... upper=...>; give them in radians"
+                f" (or make it a continuous joint)"
+            )
         lo, hi = float(limit.get("lower")), float(limit.get("upper"))
         if not lo < hi:
-            raise ExcavatorModelError(f"joint {name!r}: limits reversed or empty, lower {lo} "
-                                      f">= upper {hi}")
+            raise ExcavatorModelError(
+                f"joint {name!r}: limits reversed or empty, lower {lo} >= upper {hi}"
+            )
 
 
 def _limits(root: ElementTree.Element, name: str, continuous: bool) -> tuple[float, float, float]:
@@ -345,8 +393,9 @@ def _captured_stderr() -> Iterator[list[str]]:
             os.dup2(saved, 2)
             os.close(saved)
             tmp.seek(0)
-            lines.extend(ln.strip() for ln in tmp.read().decode(errors="replace").splitlines()
-                         if ln.strip())
+            lines.extend(
+                ln.strip() for ln in tmp.read().decode(errors="replace").splitlines() if ln.strip()
+            )
 
 
 def _is_ancestor(model: pin.Model, a: int, b: int) -> bool:
@@ -357,8 +406,12 @@ def _is_ancestor(model: pin.Model, a: int, b: int) -> bool:
     return False
 
 
-def load(path: str | Path | None = None, roles: Mapping[str, str] | None = None, *,
-         package_dirs: list[str | Path] | None = None) -> Excavator:
+def load(
+    path: str | Path | None = None,
+    roles: Mapping[str, str] | None = None,
+    *,
+    package_dirs: list[str | Path] | None = None,
+) -> Excavator:
     """Load an excavator URDF (None: the shipped 16 t model) and map its roles.
 
     ``roles`` overrides some or all of :data:`DEFAULT_ROLES` (keys swing, boom, arm, bucket,
@@ -370,15 +423,19 @@ def load(path: str | Path | None = None, roles: Mapping[str, str] | None = None,
     root = _parse(path)
     merged = dict(DEFAULT_ROLES)
     if roles is not None and not isinstance(roles, Mapping):
-        raise ExcavatorModelError(f"roles must be a mapping role → URDF name, got "
-                                  f"{type(roles).__name__}; roles: {', '.join(DEFAULT_ROLES)}")
+        raise ExcavatorModelError(
+            f"roles must be a mapping role → URDF name, got "
+            f"{type(roles).__name__}; roles: {', '.join(DEFAULT_ROLES)}"
+        )
     for key, value in (roles or {}).items():
         if key not in DEFAULT_ROLES:
-            raise ExcavatorModelError(f"unknown role {key!r}; valid roles: "
-                                      f"{', '.join(DEFAULT_ROLES)}")
+            raise ExcavatorModelError(
+                f"unknown role {key!r}; valid roles: {', '.join(DEFAULT_ROLES)}"
+            )
         if not isinstance(value, str) or not value:
-            raise ExcavatorModelError(f"role {key!r}: the URDF name must be a non-empty "
-                                      f"string, got {value!r}")
+            raise ExcavatorModelError(
+                f"role {key!r}: the URDF name must be a non-empty string, got {value!r}"
+            )
         merged[key] = value
     _check_numbers(root)
     _check_inertials(root)
@@ -387,8 +444,9 @@ def load(path: str | Path | None = None, roles: Mapping[str, str] | None = None,
 
     floating = [j.get("name") for j in root.iter("joint") if j.get("type") == "floating"]
     if len(floating) > 1:
-        raise ExcavatorModelError(f"{path}: {len(floating)} floating joints ({floating}); an "
-                                  f"excavator has one zero joint")
+        raise ExcavatorModelError(
+            f"{path}: {len(floating)} floating joints ({floating}); an excavator has one zero joint"
+        )
     _check_limits(root)
     try:
         with _captured_stderr() as parser_said, warnings.catch_warnings():
@@ -402,39 +460,59 @@ def load(path: str | Path | None = None, roles: Mapping[str, str] | None = None,
         raise ExcavatorModelError(f"{path}: Pinocchio cannot build the model: {detail}") from None
     base = model.getJointId(floating[0] if floating else "zero_joint")
     if base != 1 or model.joints[base].shortname() != "JointModelFreeFlyer":
-        raise ExcavatorModelError(f"{path}: the floating joint {floating[0]!r} must join the "
-                                  f"root link to the undercarriage")
+        raise ExcavatorModelError(
+            f"{path}: the floating joint {floating[0]!r} must join the "
+            f"root link to the undercarriage"
+        )
 
     jids = tuple(_role_joint(model, r, merged[r]) for r in JOINT_ROLES)
     chain = (base, *jids)
-    for a, b in zip(chain[:-1], chain[1:]):
+    for a, b in zip(chain[:-1], chain[1:], strict=True):
         if not _is_ancestor(model, a, b):
             raise ExcavatorModelError(
                 f"joint {model.names[b]!r} does not follow {model.names[a]!r} in the chain; "
-                f"the roles must run swing → boom → arm → bucket")
+                f"the roles must run swing → boom → arm → bucket"
+            )
     fids = [_role_frame(model, r, merged[r]) for r in FRAME_ROLES]
-    for role, fid in zip(FRAME_ROLES, fids):
+    for role, fid in zip(FRAME_ROLES, fids, strict=True):
         parent = model.frames[fid].parentJoint
         if parent != jids[3] and not _is_ancestor(model, jids[3], parent):
-            raise ExcavatorModelError(f"role {role!r}: frame {merged[role]!r} is not on the "
-                                      f"bucket segment (joint {merged['bucket']!r})")
-    for role, jid in zip(("undercarriage", *JOINT_ROLES), chain):
+            raise ExcavatorModelError(
+                f"role {role!r}: frame {merged[role]!r} is not on the "
+                f"bucket segment (joint {merged['bucket']!r})"
+            )
+    for role, jid in zip(("undercarriage", *JOINT_ROLES), chain, strict=True):
         if model.inertias[jid].mass <= 0:
-            raise ExcavatorModelError(f"segment {role!r} (joint {model.names[jid]!r}) has "
-                                      f"mass {model.inertias[jid].mass} kg; it must be > 0")
+            raise ExcavatorModelError(
+                f"segment {role!r} (joint {model.names[jid]!r}) has "
+                f"mass {model.inertias[jid].mass} kg; it must be > 0"
+            )
     continuous = tuple(model.joints[j].nq == 2 for j in jids)
-    lims = np.array([_limits(root, merged[r], c) for r, c in zip(JOINT_ROLES, continuous)])
+    lims = np.array(
+        [_limits(root, merged[r], c) for r, c in zip(JOINT_ROLES, continuous, strict=True)]
+    )
 
     dirs = [str(d) for d in _package_dirs(path, package_dirs) if d.is_dir()]
     try:
-        visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL,
-                                             package_dirs=dirs)
-        collision = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION,
-                                                package_dirs=dirs)
+        visual = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.VISUAL, package_dirs=dirs)
+        collision = pin.buildGeomFromUrdfString(
+            model, xml, pin.GeometryType.COLLISION, package_dirs=dirs
+        )
     except (RuntimeError, ValueError) as exc:
         raise ExcavatorModelError(f"{path}: cannot build the geometry: {exc}") from None
-    return Excavator(model=model, data=model.createData(), visual_model=visual,
-                     collision_model=collision, path=path, roles=merged, base_joint=base,
-                     joint_ids=jids, tip_frame=fids[0], payload_frame=fids[1],
-                     continuous=continuous, lower=lims[:, 0].copy(), upper=lims[:, 1].copy(),
-                     velocity_limit=lims[:, 2].copy())
+    return Excavator(
+        model=model,
+        data=model.createData(),
+        visual_model=visual,
+        collision_model=collision,
+        path=path,
+        roles=merged,
+        base_joint=base,
+        joint_ids=jids,
+        tip_frame=fids[0],
+        payload_frame=fids[1],
+        continuous=continuous,
+        lower=lims[:, 0].copy(),
+        upper=lims[:, 1].copy(),
+        velocity_limit=lims[:, 2].copy(),
+    )

@@ -59,8 +59,8 @@ import umsgpack
 import zmq
 from meshcat.visualizer import ViewerWindow
 
-from ..model import kinematics
 from ..errors import ExcavatorPinError, ViewerError
+from ..model import kinematics
 from ..model.kinematics import Envelope
 from ..model.loader import Excavator
 
@@ -72,10 +72,10 @@ __all__ = ["COLOUR_BY", "Viewer", "export_html"]
 #: the result fields :meth:`Viewer.animate` can colour the segments by
 COLOUR_BY = ("M_dynamic", "M_static", "P")
 
-_ROOT = "excavator"                 # Pinocchio's root node name in the scene
+_ROOT = "excavator"  # Pinocchio's root node name in the scene
 _OVERLAY = "/meshcat/excavator_pin"  # our own objects: tip path, force, payload, envelope
 _CAMERA = "/Cameras/default"
-_FOV = 35.0                          # vertical field of view of the side camera [deg]
+_FOV = 35.0  # vertical field of view of the side camera [deg]
 _TIP_PATH_COLOUR = 0xC0392B
 _FORCE_COLOUR = 0xE74C3C
 _PAYLOAD_COLOUR = 0x7B5B3A
@@ -95,7 +95,7 @@ sys.argv = ["meshcat-server"]
 runpy.run_module("meshcat.servers.zmqserver", run_name="__main__", alter_sys=True)
 """
 
-_LIVE: set[_Server] = set()   # servers still running, for the atexit sweep
+_LIVE: set[_Server] = set()  # servers still running, for the atexit sweep
 
 
 class _Server:
@@ -103,12 +103,17 @@ class _Server:
 
     def __init__(self, timeout: float) -> None:
         env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(Path(meshcat.__file__).parents[1]),
-                                                        env.get("PYTHONPATH")) if p)
+        env["PYTHONPATH"] = os.pathsep.join(
+            p for p in (str(Path(meshcat.__file__).parents[1]), env.get("PYTHONPATH")) if p
+        )
         self.proc = subprocess.Popen(
             [sys.executable, "-u", "-c", _SERVER_CODE, str(os.getpid())],
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
-            start_new_session=True)  # Ctrl-C in a terminal or notebook does not reach it
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            env=env,
+            start_new_session=True,
+        )  # Ctrl-C in a terminal or notebook does not reach it
         self.log: collections.deque[str] = collections.deque(maxlen=50)
         self.zmq_url = self.web_url = None
         ready = threading.Event()
@@ -190,8 +195,10 @@ class _Window(ViewerWindow):
             return call(*args)
         except zmq.Again:
             self.connect_zmq()  # a REQ socket that missed its reply cannot be used again
-            raise ViewerError(f"the meshcat server at {self.web_url} did not answer within "
-                              f"{timeout or self.timeout:g} s while trying to {what}") from None
+            raise ViewerError(
+                f"the meshcat server at {self.web_url} did not answer within "
+                f"{timeout or self.timeout:g} s while trying to {what}"
+            ) from None
         except zmq.ZMQError as exc:
             raise ViewerError(f"meshcat connection failed while trying to {what}: {exc}") from None
         finally:
@@ -205,12 +212,15 @@ class _Window(ViewerWindow):
         return self._request("get the scene", super().get_scene)
 
     def get_image(self, timeout: float | None = None):
-        return self._request("capture an image (is a browser showing the page?)",
-                             super().get_image, timeout=timeout)
+        return self._request(
+            "capture an image (is a browser showing the page?)", super().get_image, timeout=timeout
+        )
 
     def wait(self):  # meshcat 0.3.2: wedges the connection
-        raise ViewerError("waiting for a browser is not supported (meshcat 0.3.2's wait() wedges "
-                          "the connection); Viewer.image() waits for a browser with a timeout")
+        raise ViewerError(
+            "waiting for a browser is not supported (meshcat 0.3.2's wait() wedges "
+            "the connection); Viewer.image() waits for a browser with a timeout"
+        )
 
     def close(self) -> None:
         if self.zmq_socket is not None:
@@ -232,7 +242,7 @@ def _clients(web_url: str) -> int | None:
         for line in lines:
             fields = line.split()
             if int(fields[1].rpartition(":")[2], 16) == port and fields[3] == "01":
-                count += 1   # local end on the page's port, state ESTABLISHED
+                count += 1  # local end on the page's port, state ESTABLISHED
     return count if readable else None
 
 
@@ -259,14 +269,18 @@ def _transform(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
 
 
 def _line(points: np.ndarray, colour: int) -> mg.Line:
-    return mg.Line(mg.PointsGeometry(np.asarray(points, dtype=np.float32).T),
-                   mg.LineBasicMaterial(color=colour, linewidth=2))
+    return mg.Line(
+        mg.PointsGeometry(np.asarray(points, dtype=np.float32).T),
+        mg.LineBasicMaterial(color=colour, linewidth=2),
+    )
 
 
-_COMMAND = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)\s*'
-                      r'\.then\(res => res\.arrayBuffer\(\)\)\s*'
-                      r'\.then\(buffer => viewer\.handle_command_bytearray'
-                      r'\(new Uint8Array\(buffer\)\)\);')
+_COMMAND = re.compile(
+    r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)\s*'
+    r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
+    r"\.then\(buffer => viewer\.handle_command_bytearray"
+    r"\(new Uint8Array\(buffer\)\)\);"
+)
 
 _SEEK_JS = """
 function excavatorPinSeek() {
@@ -291,17 +305,22 @@ def _in_order(page: str) -> str:
     """
     found = list(_COMMAND.finditer(page))
     if not found:
-        raise ViewerError("meshcat's static HTML has an unexpected layout (no scene commands "
-                          "found); this meshcat version is not supported by excavator_pin")
+        raise ViewerError(
+            "meshcat's static HTML has an unexpected layout (no scene commands "
+            "found); this meshcat version is not supported by excavator_pin"
+        )
     blobs = [m.group(1) for m in found]
     kinds = [umsgpack.unpackb(base64.b64decode(b)).get("type") for b in blobs]
-    ordered = ([b for b, k in zip(blobs, kinds, strict=True) if k != "set_animation"]
-               + [b for b, k in zip(blobs, kinds, strict=True) if k == "set_animation"])
-    script = ("var excavatorPinCommands = [\n" + ",\n".join(f'"{b}"' for b in ordered) + "];\n"
-              "for (var i = 0; i < excavatorPinCommands.length; i++) {\n"
-              "  var bytes = Uint8Array.from(atob(excavatorPinCommands[i]), "
-              "function (c) { return c.charCodeAt(0); });\n"
-              "  viewer.handle_command_bytearray(bytes);\n}\n" + _SEEK_JS)
+    ordered = [b for b, k in zip(blobs, kinds, strict=True) if k != "set_animation"] + [
+        b for b, k in zip(blobs, kinds, strict=True) if k == "set_animation"
+    ]
+    script = (
+        "var excavatorPinCommands = [\n" + ",\n".join(f'"{b}"' for b in ordered) + "];\n"
+        "for (var i = 0; i < excavatorPinCommands.length; i++) {\n"
+        "  var bytes = Uint8Array.from(atob(excavatorPinCommands[i]), "
+        "function (c) { return c.charCodeAt(0); });\n"
+        "  viewer.handle_command_bytearray(bytes);\n}\n" + _SEEK_JS
+    )
     start, end = found[0].start(), found[-1].end()
     return page[:start] + script + page[end:]
 
@@ -396,8 +415,9 @@ class Viewer:
                 pts.append(m.act(c))
         return np.array(pts)
 
-    def _frame_camera(self, points: np.ndarray, elevation: float = math.radians(8.0),
-                      aspect: float = 4.0 / 3.0) -> None:
+    def _frame_camera(
+        self, points: np.ndarray, elevation: float = math.radians(8.0), aspect: float = 4.0 / 3.0
+    ) -> None:
         """Look at the machine from its right side (world −y) so that ``points`` (M, 3) fit.
 
         meshcat 0.3.2's orbit controls always aim at the world origin and cannot be re-aimed
@@ -411,13 +431,15 @@ class Viewer:
         distance = 1.12 * max(half[2] / tan_v, half[0] / (tan_v * aspect), 3.0) + half[1]
         shift = np.eye(4)
         shift[:3, 3] = -centre
-        self._vis.set_transform(shift)           # /meshcat: the machine and the overlays
+        self._vis.set_transform(shift)  # /meshcat: the machine and the overlays
         self._vis["/Grid"].set_transform(shift)  # the ground stays under the tracks
         self._vis[_CAMERA + "/rotated"].set_object(
-            mg.PerspectiveCamera(fov=_FOV, aspect=aspect, near=0.1, far=20 * distance + 100))
+            mg.PerspectiveCamera(fov=_FOV, aspect=aspect, near=0.1, far=20 * distance + 100)
+        )
         # the "rotated" frame has three.js axes: (x, y, z)_three = (x, z, -y)_world
         self._vis[_CAMERA + "/rotated/<object>"].set_property(
-            "position", [0.0, distance * math.sin(elevation), distance * math.cos(elevation)])
+            "position", [0.0, distance * math.sin(elevation), distance * math.cos(elevation)]
+        )
 
     def _working_range(self, swing: float) -> np.ndarray:
         """World points (M, 3) [m] of the working-range envelope in the plane at ``swing``;
@@ -448,8 +470,10 @@ class Viewer:
         """
         angles = np.asarray(angles, dtype=float)
         if angles.shape != (4,) or not np.all(np.isfinite(angles)):
-            raise ViewerError(f"show() needs 4 finite angles (swing, boom, arm, bucket) [rad], "
-                              f"got {angles.tolist()!r}")
+            raise ViewerError(
+                f"show() needs 4 finite angles (swing, boom, arm, bucket) [rad], "
+                f"got {angles.tolist()!r}"
+            )
         q = self.excavator.configuration(angles)
         placements, _ = self._placements(q)
         for node, t in placements.items():
@@ -467,9 +491,16 @@ class Viewer:
             self._has_animation = False
 
     # -- animation -------------------------------------------------------------------------
-    def animate(self, result: CycleResult, *, fps: float = 25.0, colour_by: str | None = None,
-                envelope: bool | Envelope | np.ndarray = True,
-                force_length: float = 2.5, play: bool = True) -> None:
+    def animate(
+        self,
+        result: CycleResult,
+        *,
+        fps: float = 25.0,
+        colour_by: str | None = None,
+        envelope: bool | Envelope | np.ndarray = True,
+        force_length: float = 2.5,
+        play: bool = True,
+    ) -> None:
         """Set the cycle ``result`` as the scene's animation (replacing any earlier one).
 
         The animation samples the result at ``fps`` [1/s] (20–30 keeps an exported file small);
@@ -481,8 +512,8 @@ class Viewer:
         boundary, drawn in the digging plane (the swing angle where |W| peaks; the first
         sample's if W is zero throughout): True computes it
         (:func:`~excavator_pin.model.kinematics.envelope`), False leaves it out, or give an
-        :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the swing axis
-        [m], height above ground [m]). ``colour_by``, one of :data:`COLOUR_BY`, colours each
+        :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the swing
+        axis [m], height above ground [m]). ``colour_by``, one of :data:`COLOUR_BY`, colours each
         moving segment by |value| / peak |value| of its joint (swing → upper structure, boom,
         arm, bucket), pale yellow at 0 to dark red at the peak. The camera is set to frame the
         machine over the whole cycle and the tip path.
@@ -490,13 +521,16 @@ class Viewer:
         t = np.asarray(result.t, dtype=float)
         angles = np.asarray(result.q, dtype=float)
         if t.ndim != 1 or t.size < 2 or angles.shape != (t.size, 4):
-            raise ViewerError(f"animate() needs a cycle result with t (N,) and q (N, 4), "
-                              f"got t {t.shape} and q {angles.shape}")
+            raise ViewerError(
+                f"animate() needs a cycle result with t (N,) and q (N, 4), "
+                f"got t {t.shape} and q {angles.shape}"
+            )
         if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
             raise ViewerError(f"fps must be a positive number of frames per second, got {fps!r}")
         if colour_by is not None and colour_by not in COLOUR_BY:
-            raise ViewerError(f"colour_by {colour_by!r} is not one of {', '.join(COLOUR_BY)} "
-                              f"(or None)")
+            raise ViewerError(
+                f"colour_by {colour_by!r} is not one of {', '.join(COLOUR_BY)} (or None)"
+            )
         times = np.arange(0.0, t[-1] - t[0] + 0.5 / fps, 1.0 / fps) + t[0]
         idx = np.minimum(np.searchsorted(t, times - 1e-12), t.size - 1)
         W = np.asarray(result.W, dtype=float)[idx]
@@ -516,8 +550,11 @@ class Viewer:
                 corners.append(self._corners())
             tips.append(data.oMf[exc.tip_frame].translation.copy())
             payloads.append(data.oMf[exc.payload_frame].translation.copy())
-            bucket_sizes.append(np.linalg.norm(data.oMf[exc.tip_frame].translation
-                                               - data.oMi[bucket_joint].translation))
+            bucket_sizes.append(
+                np.linalg.norm(
+                    data.oMf[exc.tip_frame].translation - data.oMi[bucket_joint].translation
+                )
+            )
             if first is None:
                 first = placements
             moving |= {n for n, tr in placements.items() if not np.allclose(tr, first[n])}
@@ -554,7 +591,8 @@ class Viewer:
         material = mg.MeshLambertMaterial(color=_FORCE_COLOUR)
         self._vis[node + "/shaft"].set_object(mg.Cylinder(1.0, radius), material)
         self._vis[node + "/head"].set_object(
-            mg.Cylinder(head, radiusTop=0.0, radiusBottom=2.8 * radius), material)
+            mg.Cylinder(head, radiusTop=0.0, radiusBottom=2.8 * radius), material
+        )
         magnitude = np.linalg.norm(W, axis=1)
         peak = float(magnitude.max()) if magnitude.size else 0.0
         self._vis[node].set_property("visible", False)  # until the animation shows it
@@ -565,18 +603,17 @@ class Viewer:
             with anim.at_frame(self._vis, k) as frame:
                 frame[node].set_transform(_transform(rotation, tip))
                 frame[node].set_property("visible", "boolean", bool(shown))
-                frame[node + "/shaft"].set_transform(
-                    _transform(np.eye(3), [0.0, shaft / 2, 0.0]))
+                frame[node + "/shaft"].set_transform(_transform(np.eye(3), [0.0, shaft / 2, 0.0]))
                 frame[node + "/shaft"].set_property("scale", "vector3", [1.0, shaft, 1.0])
                 frame[node + "/head"].set_transform(
-                    _transform(np.eye(3), [0.0, shaft + head / 2, 0.0]))
+                    _transform(np.eye(3), [0.0, shaft + head / 2, 0.0])
+                )
 
     def _payload(self, anim, positions: np.ndarray, mass: np.ndarray, bucket: float) -> None:
         """Soil in the bucket: a sphere, volume ∝ payload mass, the largest ≈ the bucket's size."""
         node = _OVERLAY + "/payload"
         radius = 0.32 * bucket
-        self._vis[node].set_object(mg.Sphere(radius), mg.MeshLambertMaterial(
-            color=_PAYLOAD_COLOUR))
+        self._vis[node].set_object(mg.Sphere(radius), mg.MeshLambertMaterial(color=_PAYLOAD_COLOUR))
         peak = float(mass.max()) if mass.size else 0.0
         self._vis[node].set_property("visible", False)
         for k, (p, m) in enumerate(zip(positions, mass, strict=True)):
@@ -588,17 +625,17 @@ class Viewer:
 
     def draw_envelope(self, envelope: Envelope | np.ndarray, swing: float = 0.0) -> np.ndarray:
         """Draw a working-range boundary in the vertical plane at swing angle ``swing`` [rad]
-        about the world z axis (the swing axis): an :class:`~excavator_pin.model.kinematics.Envelope`
-        or (M, 2) points (radius from the swing axis [m], height above ground [m]). Returns the
-        line's world points (M, 3) [m]."""
+        about the world z axis (the swing axis): an
+        :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the
+        swing axis [m], height above ground [m]). Returns the line's world points (M, 3) [m]."""
         if isinstance(envelope, Envelope):
             envelope = np.column_stack([envelope.radius, envelope.height])
         env = np.asarray(envelope, dtype=float)
         if env.ndim != 2 or env.shape[1] != 2 or len(env) < 2 or not np.all(np.isfinite(env)):
-            raise ViewerError(f"envelope must be finite (M, 2) points (radius, height) [m], "
-                              f"got shape {env.shape}")
-        pts = np.column_stack([env[:, 0] * math.cos(swing), env[:, 0] * math.sin(swing),
-                               env[:, 1]])
+            raise ViewerError(
+                f"envelope must be finite (M, 2) points (radius, height) [m], got shape {env.shape}"
+            )
+        pts = np.column_stack([env[:, 0] * math.cos(swing), env[:, 0] * math.sin(swing), env[:, 1]])
         self._vis[_OVERLAY + "/envelope"].set_object(_line(pts, _ENVELOPE_COLOUR))
         return pts
 
@@ -616,8 +653,9 @@ class Viewer:
             node = viz.getViewerNodeName(geom, pin.GeometryType.VISUAL) + "/<object>"
             for k, s in enumerate(share[:, j]):
                 with anim.at_frame(self._vis, k) as frame:
-                    frame[node].set_property("material.color", "color",
-                                             [float(c) for c in cmap(0.15 + 0.85 * s)[:3]])
+                    frame[node].set_property(
+                        "material.color", "color", [float(c) for c in cmap(0.15 + 0.85 * s)[:3]]
+                    )
 
     # -- output ----------------------------------------------------------------------------
     def static_html(self) -> str:
@@ -628,18 +666,19 @@ class Viewer:
         """Write :meth:`static_html` to ``path`` (whole or not at all); returns the path."""
         path = Path(path)
         if path.is_dir():
-            raise ViewerError(f"cannot write the scene to {path}: it is a directory; give a "
-                              f"file name such as {path / 'cycle.html'}")
+            raise ViewerError(
+                f"cannot write the scene to {path}: it is a directory; give a "
+                f"file name such as {path / 'cycle.html'}"
+            )
         page = self.static_html()
         tmp = path.with_name(f".{path.name}.part")
         try:
             tmp.write_text(page, encoding="utf-8")
             tmp.replace(path)
         except OSError as exc:
-            with contextlib.suppress(OSError):   # e.g. NotADirectoryError under a file
+            with contextlib.suppress(OSError):  # e.g. NotADirectoryError under a file
                 tmp.unlink(missing_ok=True)
-            raise ViewerError(f"cannot write the scene to {path}: "
-                              f"{exc.strerror or exc}") from None
+            raise ViewerError(f"cannot write the scene to {path}: {exc.strerror or exc}") from None
         return path
 
     def image(self, timeout: float = 20.0) -> np.ndarray:
@@ -652,8 +691,10 @@ class Viewer:
         deadline = time.monotonic() + timeout
         while _clients(self.url) == 0:
             if time.monotonic() > deadline:
-                raise ViewerError(f"no browser is showing {self.url} (waited {timeout:g} s); "
-                                  f"open it in a browser to capture an image")
+                raise ViewerError(
+                    f"no browser is showing {self.url} (waited {timeout:g} s); "
+                    f"open it in a browser to capture an image"
+                )
             time.sleep(0.1)
         remaining = max(deadline - time.monotonic(), 1.0)
         return np.asarray(self._window.get_image(timeout=remaining).convert("RGBA"))
@@ -665,16 +706,20 @@ class Viewer:
         from IPython.display import HTML
 
         if live:
-            return HTML(f'<div style="height: {int(height)}px; width: 100%; resize: both; '
-                        f'overflow: hidden"><iframe src="{html.escape(self.url, quote=True)}" '
-                        f'style="width: 100%; height: 100%; border: none"></iframe></div>')
+            return HTML(
+                f'<div style="height: {int(height)}px; width: 100%; resize: both; '
+                f'overflow: hidden"><iframe src="{html.escape(self.url, quote=True)}" '
+                f'style="width: 100%; height: 100%; border: none"></iframe></div>'
+            )
         return HTML(self._iframe(height))
 
     def _iframe(self, height: int) -> str:
-        return (f'<div style="height: {int(height)}px; width: 100%; resize: both; '
-                f'overflow: hidden">'
-                f'<iframe srcdoc="{html.escape(self.static_html(), quote=True)}" '
-                f'style="width: 100%; height: 100%; border: none"></iframe></div>')
+        return (
+            f'<div style="height: {int(height)}px; width: 100%; resize: both; '
+            f'overflow: hidden">'
+            f'<iframe srcdoc="{html.escape(self.static_html(), quote=True)}" '
+            f'style="width: 100%; height: 100%; border: none"></iframe></div>'
+        )
 
     def _repr_html_(self) -> str:
         return self._iframe(480)
@@ -684,8 +729,14 @@ class Viewer:
         return f"<Viewer of {self.excavator.model.name!r} at {state}>"
 
 
-def export_html(excavator: Excavator, path: str | Path, result: CycleResult | None = None, *,
-                angles: Sequence[float] | None = None, **animate_options: Any) -> Path:
+def export_html(
+    excavator: Excavator,
+    path: str | Path,
+    result: CycleResult | None = None,
+    *,
+    angles: Sequence[float] | None = None,
+    **animate_options: Any,
+) -> Path:
     """Write a self-contained HTML scene: the animated ``result`` if given (options as
     :meth:`Viewer.animate`), else the pose ``angles`` [rad] (default all zero)."""
     with Viewer(excavator) as viewer:

@@ -20,8 +20,13 @@ from matplotlib.ticker import MultipleLocator
 
 from .loads import DiggingForce, WorldWrench
 
-__all__ = ["MAP_JOINTS", "draw_working_range", "moment_map_figure", "moments_overview_figure",
-           "save_moment_maps"]
+__all__ = [
+    "MAP_JOINTS",
+    "draw_working_range",
+    "moment_map_figure",
+    "moments_overview_figure",
+    "save_moment_maps",
+]
 
 MAP_JOINTS = ("boom", "arm", "bucket")
 _TITLES = {"swing": "Swing", "boom": "Boom", "arm": "Arm", "bucket": "Bucket"}
@@ -63,52 +68,83 @@ def _bands(vmax: float) -> np.ndarray:
     return step * np.arange(0, int(np.ceil(vmax / step - 1e-9)) + 1)
 
 
-def draw_working_range(ax, envelope, radius_range: tuple[float, float], bottom: float
-                       ) -> Polygon:
+def draw_working_range(ax, envelope, radius_range: tuple[float, float], bottom: float) -> Polygon:
     """The tip-plane map's frame: ground (shaded below z = 0), the swing axis and the
     working-range envelope (labelled for the legend); returns the envelope as a clip path for
     the cells. ``radius_range`` [m] is the map's radius extent, ``bottom`` [m] its lowest
     height."""
-    ax.fill_between([radius_range[0] - 1, radius_range[1] + 1], min(bottom, 0) - 1, 0,
-                    color="#a58a66", alpha=0.25, zorder=0, linewidth=0)
+    ax.fill_between(
+        [radius_range[0] - 1, radius_range[1] + 1],
+        min(bottom, 0) - 1,
+        0,
+        color="#a58a66",
+        alpha=0.25,
+        zorder=0,
+        linewidth=0,
+    )
     ax.axhline(0.0, color="#6b4f2a", linewidth=1.4, label="ground (z = 0)")
-    ax.axvline(0.0, color="0.2", linewidth=1.0, linestyle=(0, (8, 3, 2, 3)),
-               label="swing axis")
-    ax.plot(envelope.radius, envelope.height, color="black", linewidth=1.3,
-            label="working-range envelope (joint limits)")
-    return Polygon(np.column_stack([envelope.radius, envelope.height]), closed=True,
-                   transform=ax.transData, facecolor="none", edgecolor="none")
+    ax.axvline(0.0, color="0.2", linewidth=1.0, linestyle=(0, (8, 3, 2, 3)), label="swing axis")
+    ax.plot(
+        envelope.radius,
+        envelope.height,
+        color="black",
+        linewidth=1.3,
+        label="working-range envelope (joint limits)",
+    )
+    return Polygon(
+        np.column_stack([envelope.radius, envelope.height]),
+        closed=True,
+        transform=ax.transData,
+        facecolor="none",
+        edgecolor="none",
+    )
 
 
 def _draw(ax, result, joint: str, *, colorbar_host, compact: bool = False):
     maps = result.maps
     k = result.joints.index(joint)
-    values = maps.max_abs[k] / 1e3                                   # kN·m
+    values = maps.max_abs[k] / 1e3  # kN·m
     r, h = maps.radius_edges, maps.height_edges
     vmax = np.nanmax(values) if np.isfinite(values).any() else 1.0
     bounds = _bands(vmax)
     cmap = colormaps[_CMAP].resampled(len(bounds) - 1)
     norm = BoundaryNorm(bounds, cmap.N)
-    mesh = ax.pcolormesh(r, h, np.ma.masked_invalid(values), cmap=cmap, norm=norm,
-                         shading="flat", rasterized=True)
+    mesh = ax.pcolormesh(
+        r, h, np.ma.masked_invalid(values), cmap=cmap, norm=norm, shading="flat", rasterized=True
+    )
     rc, hc = 0.5 * (r[:-1] + r[1:]), 0.5 * (h[:-1] + h[1:])
     inner = bounds[1:-1]
     if inner.size and np.isfinite(values).sum() > 16:
-        cs = ax.contour(rc, hc, np.ma.masked_invalid(values), levels=inner, colors="white",
-                        linewidths=0.5, alpha=0.7)
+        cs = ax.contour(
+            rc,
+            hc,
+            np.ma.masked_invalid(values),
+            levels=inner,
+            colors="white",
+            linewidths=0.5,
+            alpha=0.7,
+        )
         labelled = inner if inner.size <= 8 else inner[1::2]
         ax.clabel(cs, levels=labelled, fmt="%g", fontsize=7 if compact else 8, inline=True)
     else:
         cs = None
     clip = draw_working_range(ax, result.envelope, (r[0], r[-1]), h[0])
-    mesh.set_clip_path(clip)             # cells cut on the envelope, not sticking out of it
+    mesh.set_clip_path(clip)  # cells cut on the envelope, not sticking out of it
     if cs is not None:
         cs.set_clip_path(clip)
     mx, mn = result.M_max, result.M_min
     ext = mx if abs(mx.value[k]) >= abs(mn.value[k]) else mn
-    ax.plot(ext.radius[k], ext.tip[k, 2], marker="*", markersize=13, color="#e8402a",
-            markeredgecolor="white", markeredgewidth=0.8, linestyle="none",
-            label=f"largest |M|: M = {_knm(ext.value[k])} kN·m")
+    ax.plot(
+        ext.radius[k],
+        ext.tip[k, 2],
+        marker="*",
+        markersize=13,
+        color="#e8402a",
+        markeredgecolor="white",
+        markeredgewidth=0.8,
+        linestyle="none",
+        label=f"largest |M|: M = {_knm(ext.value[k])} kN·m",
+    )
     ax.set_xlim(min(r[0], -0.5), r[-1])
     ax.set_ylim(h[0], h[-1])
     ax.set_aspect("equal")
@@ -118,11 +154,16 @@ def _draw(ax, result, joint: str, *, colorbar_host, compact: bool = False):
     ax.grid(True, color="0.55", linewidth=0.4, alpha=0.5)
     ax.set_xlabel("tip radius from the swing axis [m]")
     ax.set_ylabel("tip height above the ground [m]")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.07 if compact else -0.06),
-              ncol=2,
-              fontsize=7 if compact else 8, frameon=False)
-    bar = colorbar_host.colorbar(mesh, ax=ax, shrink=0.8, pad=0.02, ticks=bounds,
-                                 spacing="proportional")
+    ax.legend(
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.07 if compact else -0.06),
+        ncol=2,
+        fontsize=7 if compact else 8,
+        frameon=False,
+    )
+    bar = colorbar_host.colorbar(
+        mesh, ax=ax, shrink=0.8, pad=0.02, ticks=bounds, spacing="proportional"
+    )
     bar.set_label(f"largest |M$_{{\\mathrm{{{joint}}}}}$| [kN·m]")
     return ax
 
@@ -145,8 +186,11 @@ def moment_map_figure(result, joint: str) -> Figure:
     fig = Figure(figsize=_size(result.maps, 1), layout="constrained")
     ax = fig.subplots()
     _draw(ax, result, joint, colorbar_host=fig)
-    ax.set_title(f"{result.model_name} — {_TITLES[joint].lower()} joint: largest static "
-                 f"driving moment over the working area\n{_loads_text(result)}", fontsize=10)
+    ax.set_title(
+        f"{result.model_name} — {_TITLES[joint].lower()} joint: largest static "
+        f"driving moment over the working area\n{_loads_text(result)}",
+        fontsize=10,
+    )
     return fig
 
 
@@ -157,13 +201,17 @@ def moments_overview_figure(result, joints=MAP_JOINTS) -> Figure:
     for ax, joint in zip(axes, joints, strict=True):
         _draw(ax, result, joint, colorbar_host=fig, compact=True)
         ax.set_title(_TITLES[joint], fontsize=11)
-    fig.suptitle(f"{result.model_name} — largest static driving moments over the working area"
-                 f"\n{_loads_text(result)}", fontsize=11)
+    fig.suptitle(
+        f"{result.model_name} — largest static driving moments over the working area"
+        f"\n{_loads_text(result)}",
+        fontsize=11,
+    )
     return fig
 
 
-def save_moment_maps(result, folder: str | Path, *, joints=MAP_JOINTS,
-                     dpi: int = 150) -> list[Path]:
+def save_moment_maps(
+    result, folder: str | Path, *, joints=MAP_JOINTS, dpi: int = 150
+) -> list[Path]:
     """Write ``<joint>_moment.png`` per joint and ``moments_overview.png`` into ``folder``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

@@ -51,40 +51,47 @@ def _check_angles(excavator: Excavator, role: str, values) -> np.ndarray:
     lo, hi = _limits(excavator, role)
     bad = v[(v < lo - 1e-12) | (v > hi + 1e-12)]
     if bad.size:
-        raise GridError(f"{role} angle {bad[0]:g} rad is outside the joint limits "
-                        f"[{lo:g}, {hi:g}] rad")
+        raise GridError(
+            f"{role} angle {bad[0]:g} rad is outside the joint limits [{lo:g}, {hi:g}] rad"
+        )
     return v
 
 
-def _ranges(excavator: Excavator, ranges: Mapping[str, Sequence[float]] | None
-            ) -> dict[str, tuple[float, float, bool]]:
+def _ranges(
+    excavator: Excavator, ranges: Mapping[str, Sequence[float]] | None
+) -> dict[str, tuple[float, float, bool]]:
     """(lower, upper, endpoint) per pitch joint: the limits unless ``ranges`` narrows them."""
     ranges = dict(ranges or {})
     unknown = set(ranges) - set(PITCH_ROLES)
     if unknown:
-        raise GridError(f"ranges: unknown joint {sorted(unknown)[0]!r}; valid: "
-                        f"{', '.join(PITCH_ROLES)} (give swing angles with swing=)")
+        raise GridError(
+            f"ranges: unknown joint {sorted(unknown)[0]!r}; valid: "
+            f"{', '.join(PITCH_ROLES)} (give swing angles with swing=)"
+        )
     out = {}
     for role in PITCH_ROLES:
         lo, hi = _limits(excavator, role)
         if role not in ranges:
             if math.isinf(lo) or math.isinf(hi):
-                out[role] = (-math.pi, math.pi, False)      # continuous: one turn
+                out[role] = (-math.pi, math.pi, False)  # continuous: one turn
             else:
                 out[role] = (lo, hi, True)
             continue
         try:
             a, b = (float(x) for x in ranges[role])
         except (TypeError, ValueError):
-            raise GridError(f"ranges[{role!r}] must be (lower, upper) [rad], "
-                            f"got {ranges[role]!r}") from None
+            raise GridError(
+                f"ranges[{role!r}] must be (lower, upper) [rad], got {ranges[role]!r}"
+            ) from None
         if not (math.isfinite(a) and math.isfinite(b)):
             raise GridError(f"ranges[{role!r}] must be finite, got ({a}, {b})")
         if a > b:
             raise GridError(f"ranges[{role!r}]: lower {a:g} rad > upper {b:g} rad")
         if a < lo - 1e-12 or b > hi + 1e-12:
-            raise GridError(f"ranges[{role!r}] = ({a:g}, {b:g}) rad is outside the joint "
-                            f"limits [{lo:g}, {hi:g}] rad")
+            raise GridError(
+                f"ranges[{role!r}] = ({a:g}, {b:g}) rad is outside the joint "
+                f"limits [{lo:g}, {hi:g}] rad"
+            )
         out[role] = (a, b, True)
     return out
 
@@ -128,8 +135,9 @@ class Grid:
     def angles(self, index) -> np.ndarray:
         """Angles [rad] (n, 4) of the poses with flat indices ``index``."""
         idx = np.unravel_index(np.asarray(index, dtype=np.int64), self.shape)
-        return np.stack([getattr(self, r)[i] for r, i in zip(JOINT_ROLES, idx, strict=True)],
-                        axis=-1)
+        return np.stack(
+            [getattr(self, r)[i] for r, i in zip(JOINT_ROLES, idx, strict=True)], axis=-1
+        )
 
     def validate(self, excavator: Excavator) -> Grid:
         """GridError unless every value is finite and inside the joint limits."""
@@ -138,9 +146,14 @@ class Grid:
         return self
 
     @classmethod
-    def from_resolution(cls, excavator: Excavator, resolution: int | Sequence[int] = 41, *,
-                        swing: float | Sequence[float] = (0.0,),
-                        ranges: Mapping[str, Sequence[float]] | None = None) -> Grid:
+    def from_resolution(
+        cls,
+        excavator: Excavator,
+        resolution: int | Sequence[int] = 41,
+        *,
+        swing: float | Sequence[float] = (0.0,),
+        ranges: Mapping[str, Sequence[float]] | None = None,
+    ) -> Grid:
         """``resolution`` values per pitch joint (one int, or boom, arm, bucket) over its range.
 
         A range (default: the joint limits; a continuous joint: one turn) is sampled with its
@@ -152,21 +165,30 @@ class Grid:
             try:
                 items = list(resolution)
             except TypeError:
-                raise GridError(f"resolution must be a whole number or three (boom, arm, "
-                                f"bucket), got {resolution!r}") from None
+                raise GridError(
+                    f"resolution must be a whole number or three (boom, arm, "
+                    f"bucket), got {resolution!r}"
+                ) from None
             if len(items) != 3:
-                raise GridError(f"resolution needs one count per pitch joint (boom, arm, "
-                                f"bucket), got {items!r}")
-            counts = [check_count(c, f"{r} resolution")
-                      for r, c in zip(PITCH_ROLES, items, strict=True)]
+                raise GridError(
+                    f"resolution needs one count per pitch joint (boom, arm, bucket), got {items!r}"
+                )
+            counts = [
+                check_count(c, f"{r} resolution") for r, c in zip(PITCH_ROLES, items, strict=True)
+            ]
         rng = _ranges(excavator, ranges)
         vals = [_values(*rng[r], n) for r, n in zip(PITCH_ROLES, counts, strict=True)]
         return cls(_check_angles(excavator, "swing", swing), *vals)
 
     @classmethod
-    def from_budget(cls, excavator: Excavator, poses: int, *,
-                    swing: float | Sequence[float] = (0.0,),
-                    ranges: Mapping[str, Sequence[float]] | None = None) -> Grid:
+    def from_budget(
+        cls,
+        excavator: Excavator,
+        poses: int,
+        *,
+        swing: float | Sequence[float] = (0.0,),
+        ranges: Mapping[str, Sequence[float]] | None = None,
+    ) -> Grid:
         """At most ``poses`` poses in total, spread over the joints with one angular step.
 
         Each swing angle gets poses // (number of swing angles); the boom, arm and bucket
@@ -182,8 +204,10 @@ class Grid:
         closed = [rng[r][2] for r in PITCH_ROLES]
 
         def counts(step: float) -> list[int]:
-            return [1 if s == 0 else max(1, int(math.floor(s / step + 1e-9)) + int(c))
-                    for s, c in zip(spans, closed, strict=True)]
+            return [
+                1 if s == 0 else max(1, int(math.floor(s / step + 1e-9)) + int(c))
+                for s, c in zip(spans, closed, strict=True)
+            ]
 
         lo, hi = 1e-12, max(max(spans), 1e-12) * 2
         for _ in range(200):
@@ -193,7 +217,7 @@ class Grid:
             else:
                 lo = mid
         n = counts(hi)
-        while True:                                  # use what the budget leaves
+        while True:  # use what the budget leaves
             best = None
             for k in range(3):
                 if spans[k] == 0:
@@ -215,7 +239,6 @@ class Grid:
         out = {"shape": list(self.shape), "poses": self.size}
         for role in JOINT_ROLES:
             v = getattr(self, role)
-            out[role] = {"count": int(v.size), "min_rad": float(v.min()),
-                         "max_rad": float(v.max())}
+            out[role] = {"count": int(v.size), "min_rad": float(v.min()), "max_rad": float(v.max())}
         out["swing"]["values_rad"] = self.swing.tolist()
         return out

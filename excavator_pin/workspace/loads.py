@@ -16,8 +16,14 @@ import numpy as np
 
 from ..errors import GridError
 
-__all__ = ["DIGGING_JOINTS", "DiggingForce", "TipLoad", "WorldWrench", "check_payload",
-           "check_tip_load"]
+__all__ = [
+    "DIGGING_JOINTS",
+    "DiggingForce",
+    "TipLoad",
+    "WorldWrench",
+    "check_payload",
+    "check_tip_load",
+]
 
 DIGGING_JOINTS = ("bucket", "arm")
 
@@ -49,8 +55,12 @@ class WorldWrench:
 
     def describe(self) -> dict:
         """JSON-ready description."""
-        return {"kind": "world_wrench", "frame": "world, at the tip",
-                "force_N": self.force.tolist(), "moment_N_m": self.moment.tolist()}
+        return {
+            "kind": "world_wrench",
+            "frame": "world, at the tip",
+            "force_N": self.force.tolist(),
+            "moment_N_m": self.moment.tolist(),
+        }
 
 
 @dataclass(frozen=True)
@@ -67,8 +77,9 @@ class DiggingForce:
 
     def __post_init__(self) -> None:
         if self.joint not in DIGGING_JOINTS:
-            raise GridError(f"digging joint {self.joint!r} is not one of "
-                            f"{', '.join(DIGGING_JOINTS)}")
+            raise GridError(
+                f"digging joint {self.joint!r} is not one of {', '.join(DIGGING_JOINTS)}"
+            )
         try:
             force = float(self.force)
         except (TypeError, ValueError):
@@ -79,10 +90,14 @@ class DiggingForce:
 
     def describe(self) -> dict:
         """JSON-ready description."""
-        return {"kind": "digging", "joint": self.joint, "force_N": self.force,
-                "direction": f"opposes the tip velocity of the {self.joint} joint moving alone "
-                             "in its digging sense (the sense turning towards the machine's "
-                             "left, z x forward: pulling for a backhoe)"}
+        return {
+            "kind": "digging",
+            "joint": self.joint,
+            "force_N": self.force,
+            "direction": f"opposes the tip velocity of the {self.joint} joint moving alone "
+            "in its digging sense (the sense turning towards the machine's "
+            "left, z x forward: pulling for a backhoe)",
+        }
 
 
 TipLoad = WorldWrench | DiggingForce

@@ -62,26 +62,41 @@ class MomentMaps:
 
     def describe(self) -> dict:
         """JSON-ready metadata (the arrays are in ``maps.npz``)."""
-        return {"file": "maps.npz", "joints": list(self.joints),
-                "quantity": "per cell: largest and smallest static driving moment over the "
-                            "poses whose tip lies in the cell; the heat maps show the largest "
-                            "|moment|",
-                "unit": "N·m", "cell_m": self.cell,
-                "radius_m": [float(self.radius_edges[0]), float(self.radius_edges[-1])],
-                "height_m": [float(self.height_edges[0]), float(self.height_edges[-1])],
-                "shape_height_radius": list(self.count.shape),
-                "occupied_cells": int(self.occupied.sum()),
-                "radius_definition": "horizontal distance of the tip from the vertical through "
-                                     "the swing pivot, negative behind it",
-                "height_definition": "world z of the tip; z = 0 is the ground",
-                "arrays": ["radius_edges_m", "height_edges_m", "count", "M_max_N_m",
-                           "M_min_N_m", "joints"]}
+        return {
+            "file": "maps.npz",
+            "joints": list(self.joints),
+            "quantity": "per cell: largest and smallest static driving moment over the "
+            "poses whose tip lies in the cell; the heat maps show the largest "
+            "|moment|",
+            "unit": "N·m",
+            "cell_m": self.cell,
+            "radius_m": [float(self.radius_edges[0]), float(self.radius_edges[-1])],
+            "height_m": [float(self.height_edges[0]), float(self.height_edges[-1])],
+            "shape_height_radius": list(self.count.shape),
+            "occupied_cells": int(self.occupied.sum()),
+            "radius_definition": "horizontal distance of the tip from the vertical through "
+            "the swing pivot, negative behind it",
+            "height_definition": "world z of the tip; z = 0 is the ground",
+            "arrays": [
+                "radius_edges_m",
+                "height_edges_m",
+                "count",
+                "M_max_N_m",
+                "M_min_N_m",
+                "joints",
+            ],
+        }
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The arrays of ``maps.npz``."""
-        return {"radius_edges_m": self.radius_edges, "height_edges_m": self.height_edges,
-                "count": self.count, "M_max_N_m": self.M_max, "M_min_N_m": self.M_min,
-                "joints": np.array(self.joints)}
+        return {
+            "radius_edges_m": self.radius_edges,
+            "height_edges_m": self.height_edges,
+            "count": self.count,
+            "M_max_N_m": self.M_max,
+            "M_min_N_m": self.M_min,
+            "joints": np.array(self.joints),
+        }
 
 
 class MapAccumulator:
@@ -91,7 +106,7 @@ class MapAccumulator:
         horizontal, height, length = chain.reach_bound()
         r = horizontal + length + cell
         self.cell = cell
-        self.c0 = math.floor(-r / cell)                      # cells are [k·cell, (k+1)·cell)
+        self.c0 = math.floor(-r / cell)  # cells are [k·cell, (k+1)·cell)
         self.k0 = math.floor((height - length - cell) / cell)
         self.nr = math.ceil(r / cell) - self.c0 + 1
         self.nh = math.ceil((height + length + cell) / cell) - self.k0 + 1
@@ -121,7 +136,12 @@ class MapAccumulator:
         hi = self.hi.reshape(4, self.nh, self.nr)[:, r0:r1, c0:c1].copy()
         lo = self.lo.reshape(4, self.nh, self.nr)[:, r0:r1, c0:c1].copy()
         hi[:, empty], lo[:, empty] = np.nan, np.nan
-        return MomentMaps(joints=JOINT_ROLES, cell=self.cell,
-                          radius_edges=self.cell * np.arange(self.c0 + c0, self.c0 + c1 + 1),
-                          height_edges=self.cell * np.arange(self.k0 + r0, self.k0 + r1 + 1),
-                          count=count[r0:r1, c0:c1].copy(), M_max=hi, M_min=lo)
+        return MomentMaps(
+            joints=JOINT_ROLES,
+            cell=self.cell,
+            radius_edges=self.cell * np.arange(self.c0 + c0, self.c0 + c1 + 1),
+            height_edges=self.cell * np.arange(self.k0 + r0, self.k0 + r1 + 1),
+            count=count[r0:r1, c0:c1].copy(),
+            M_max=hi,
+            M_min=lo,
+        )

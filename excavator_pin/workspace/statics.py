@@ -7,11 +7,12 @@ With the chain at rest (dq = ddq = 0) the driving moment of joint i is
 over every gravity force m_k·g (segments and payload) and external force on the subtree beyond
 joint i; in Pinocchio's words τ = g(q) − Jᵀ f_ext, ``pin.computeStaticTorque``.
 
-Loads (:mod:`excavator_pin.workspace.loads`). The payload is a point mass [kg] at the ``payload`` frame:
-its weight is an external force there. The tip load is the soil's wrench on the bucket at the
-``tip`` frame (the paper's W and M_w), either a fixed world-frame wrench (``WorldWrench``) or a
-digging force of a given magnitude (``DiggingForce``) that opposes the tip's motion when one
-joint (bucket or arm) moves alone in its digging sense: W = −F·v̂, v = σ·e_d × (r_tip − r_d).
+Loads (:mod:`excavator_pin.workspace.loads`). The payload is a point mass [kg] at the
+``payload`` frame: its weight is an external force there. The tip load is the soil's wrench
+on the bucket at the ``tip`` frame (the paper's W and M_w), either a fixed world-frame wrench
+(``WorldWrench``) or a digging force of a given magnitude (``DiggingForce``) that opposes the
+tip's motion when one joint (bucket or arm) moves alone in its digging sense:
+W = −F·v̂, v = σ·e_d × (r_tip − r_d).
 The digging sense σ is read from the model: a backhoe digs by pulling, so σ = ±1 is the sense
 whose angular velocity points to the machine's left, ẑ × forward (forward = the world x axis
 turned by the swing angle); for the default model σ = −1 for both (curl the bucket, pull the
@@ -39,15 +40,27 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import GridError
-from .loads import DiggingForce, TipLoad, WorldWrench, check_payload, check_tip_load
 from ..model.loader import JOINT_ROLES, Excavator
+from .loads import DiggingForce, TipLoad, WorldWrench, check_payload, check_tip_load
 
-__all__ = ["StaticMoments", "fast_path_unsupported", "point_force_moments", "static_moments",
-           "static_moments_loop"]
+__all__ = [
+    "StaticMoments",
+    "fast_path_unsupported",
+    "point_force_moments",
+    "static_moments",
+    "static_moments_loop",
+]
 
-_ROTATIONS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
-              "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
-              "JointModelRevoluteUnboundedUnaligned")
+_ROTATIONS = (
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+    "JointModelRUBX",
+    "JointModelRUBY",
+    "JointModelRUBZ",
+    "JointModelRevoluteUnboundedUnaligned",
+)
 _UP = np.array([0.0, 0.0, 1.0])
 _X = np.array([1.0, 0.0, 0.0])
 
@@ -156,8 +169,9 @@ class Chain:
         boom_pivot = self.pivot + self.R0[0] @ self.p0[1]
         offset = boom_pivot - self.pivot
         horizontal = math.hypot(offset[0], offset[1])
-        length = float(np.linalg.norm(self.p0[2]) + np.linalg.norm(self.p0[3])
-                       + np.linalg.norm(self.tip))
+        length = float(
+            np.linalg.norm(self.p0[2]) + np.linalg.norm(self.p0[3]) + np.linalg.norm(self.tip)
+        )
         return horizontal, float(boom_pivot[2]), length
 
 
@@ -190,14 +204,17 @@ def frames(chain: Chain, swing: np.ndarray, boom: np.ndarray, arm: np.ndarray):
     forward[:, 2] = 0.0
     norm = np.linalg.norm(forward, axis=1)
     if np.any(norm < 1e-9):
-        raise GridError("the world x axis turned by the swing angle is vertical; "
-                        "the working plane's forward direction is undefined")
+        raise GridError(
+            "the world x axis turned by the swing angle is vertical; "
+            "the working plane's forward direction is undefined"
+        )
     forward /= norm[:, None]
     return rot, org, e, forward, np.cross(_UP, forward)
 
 
-def tip_rows(chain: Chain, rot: np.ndarray, org: np.ndarray, forward: np.ndarray,
-             left: np.ndarray) -> np.ndarray:
+def tip_rows(
+    chain: Chain, rot: np.ndarray, org: np.ndarray, forward: np.ndarray, left: np.ndarray
+) -> np.ndarray:
     """Rows 0–4 of :func:`coefficients` (n, 5, 3): tip position, offset along forward, left.
 
     ``rot``, ``org``: the bucket joint's frame at zero bucket angle (n, 3, 3), (n, 3).
@@ -206,12 +223,24 @@ def tip_rows(chain: Chain, rot: np.ndarray, org: np.ndarray, forward: np.ndarray
     tip[:, :, 0] += org
     rel = tip.copy()
     rel[:, :, 0] -= chain.pivot
-    return np.concatenate([tip, np.einsum("nd,ndk->nk", forward, rel)[:, None],
-                           np.einsum("nd,ndk->nk", left, rel)[:, None]], axis=1)
+    return np.concatenate(
+        [
+            tip,
+            np.einsum("nd,ndk->nk", forward, rel)[:, None],
+            np.einsum("nd,ndk->nk", left, rel)[:, None],
+        ],
+        axis=1,
+    )
 
 
-def coefficients(chain: Chain, swing: np.ndarray, boom: np.ndarray, arm: np.ndarray,
-                 payload: float, tip_load: TipLoad | None) -> tuple[np.ndarray, np.ndarray]:
+def coefficients(
+    chain: Chain,
+    swing: np.ndarray,
+    boom: np.ndarray,
+    arm: np.ndarray,
+    payload: float,
+    tip_load: TipLoad | None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Per block (swing, boom, arm angles (n,) [rad]) the coefficient tensor K (n, Q, 3).
 
     Row q of K is output q as a linear form of (1, cos θ, sin θ) of the bucket angle θ. Rows:
@@ -227,7 +256,7 @@ def coefficients(chain: Chain, swing: np.ndarray, boom: np.ndarray, arm: np.ndar
     rk, pk = rot[3], org[3]
     m_bucket = chain.mass[3] + payload
     h_bucket = chain.moment1[3] + payload * chain.payload
-    first = rk @ _bucket_basis(chain.axis[3], h_bucket)               # Σ m (r − r_k), bucket
+    first = rk @ _bucket_basis(chain.axis[3], h_bucket)  # Σ m (r − r_k), bucket
     # first moments about the world origin of the swing, boom and arm segments
     f_up = [chain.mass[j] * org[j] + rot[j] @ chain.moment1[j] for j in range(3)]
 
@@ -241,7 +270,7 @@ def coefficients(chain: Chain, swing: np.ndarray, boom: np.ndarray, arm: np.ndar
         if i < 3:
             up_sum = up_sum + f_up[i]
             mass_beyond = mass_beyond + chain.mass[i]
-        x = first.copy()                                              # Σ m (r − r_i), beyond i
+        x = first.copy()  # Σ m (r − r_i), beyond i
         x[:, :, 0] += up_sum + m_bucket * pk - mass_beyond * org[i]
         k[:, 5 + i] = -np.einsum("nd,ndk->nk", np.cross(g, e[i]), x)
     x0 = first.copy()
@@ -265,13 +294,15 @@ def coefficients(chain: Chain, swing: np.ndarray, boom: np.ndarray, arm: np.ndar
         d = JOINT_ROLES.index(tip_load.joint)
         along = _dot(e[d], left)
         if np.any(np.abs(along) < 1e-6):
-            raise GridError(f"the digging sense of the {tip_load.joint} joint is undefined: "
-                            "its axis is not along the machine's lateral axis")
+            raise GridError(
+                f"the digging sense of the {tip_load.joint} joint is undefined: "
+                "its axis is not along the machine's lateral axis"
+            )
         sense = np.sign(along)
         for i in range(4):
             lever = tip.copy()
             lever[:, :, 0] -= org[i]
-            k[:, 15 + 3 * i:18 + 3 * i] = np.cross(e[i][:, :, None], lever, axis=1)
+            k[:, 15 + 3 * i : 18 + 3 * i] = np.cross(e[i][:, :, None], lever, axis=1)
     return k, sense
 
 
@@ -286,18 +317,23 @@ def finish(y: np.ndarray, sense: np.ndarray, tip_load: TipLoad | None) -> Static
         jac = y[15:27].reshape(4, 3, -1)
         d = JOINT_ROLES.index(tip_load.joint)
         speed = np.sqrt(np.einsum("in,in->n", jac[d], jac[d]))
-        scale = np.divide(tip_load.force * sense, speed, out=np.zeros_like(speed),
-                          where=speed > 0)
-        moments += (np.einsum("jin,in->nj", jac, jac[d]) * scale[:, None])
-        w = -(jac[d] * scale).T                                       # (N, 3) [N]
+        scale = np.divide(tip_load.force * sense, speed, out=np.zeros_like(speed), where=speed > 0)
+        moments += np.einsum("jin,in->nj", jac, jac[d]) * scale[:, None]
+        w = -(jac[d] * scale).T  # (N, 3) [N]
         support[:, 0:3] -= w
         support[:, 3:6] -= np.cross(tip, w)
-    return StaticMoments(tip=np.ascontiguousarray(tip), M_static=moments, support=support,
-                         radius=radius, method="fast")
+    return StaticMoments(
+        tip=np.ascontiguousarray(tip),
+        M_static=moments,
+        support=support,
+        radius=radius,
+        method="fast",
+    )
 
 
-def _fast(excavator: Excavator, chain: Chain, angles: np.ndarray, payload: float,
-          tip_load: TipLoad | None) -> StaticMoments:
+def _fast(
+    excavator: Excavator, chain: Chain, angles: np.ndarray, payload: float, tip_load: TipLoad | None
+) -> StaticMoments:
     k, sense = coefficients(chain, angles[:, 0], angles[:, 1], angles[:, 2], payload, tip_load)
     t = np.stack([np.ones(len(angles)), np.cos(angles[:, 3]), np.sin(angles[:, 3])], axis=1)
     return finish(np.einsum("nqj,nj->qn", k, t), sense, tip_load)
@@ -316,7 +352,8 @@ class PinocchioPath:
         frame = model.frames[excavator.payload_frame]
         if payload > 0:
             model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + pin.Inertia(
-                payload, np.array(frame.placement.translation), np.zeros((3, 3)))
+                payload, np.array(frame.placement.translation), np.zeros((3, 3))
+            )
         self.threads = threads or min(2, os.cpu_count() or 1)
         self.pool = pin.ModelPool(model, self.threads)
         self.data = excavator.model.createData()
@@ -324,16 +361,16 @@ class PinocchioPath:
         pin.forwardKinematics(excavator.model, neutral, pin.neutral(excavator.model))
         self.forward_local = neutral.oMi[excavator.joint_ids[0]].rotation.T @ _X
         self.pivot = np.array(neutral.oMi[excavator.joint_ids[0]].translation)
-        self.axes = [np.asarray(neutral.joints[j].S).reshape(6, -1)[3:6, 0]
-                     for j in excavator.joint_ids]
+        self.axes = [
+            np.asarray(neutral.joints[j].S).reshape(6, -1)[3:6, 0] for j in excavator.joint_ids
+        ]
 
     def __call__(self, angles: np.ndarray, tip_load: TipLoad | None) -> StaticMoments:
         exc, model, data = self.excavator, self.excavator.model, self.data
         q = exc.configuration(angles)
         n = len(angles)
         zeros = np.zeros((model.nv, n))
-        tau = pin.rneaInParallel(self.threads, self.pool, np.ascontiguousarray(q.T), zeros,
-                                 zeros)
+        tau = pin.rneaInParallel(self.threads, self.pool, np.ascontiguousarray(q.T), zeros, zeros)
         tip, radius = np.empty((n, 3)), np.empty(n)
         for p in range(n):
             pin.forwardKinematics(model, data, q[p])
@@ -347,8 +384,9 @@ class PinocchioPath:
             radius[p] = math.copysign(math.hypot(along, side), along if along else 1.0)
             if tip_load is None:
                 continue
-            jac = pin.computeFrameJacobian(model, data, q[p], exc.tip_frame,
-                                           pin.LOCAL_WORLD_ALIGNED)
+            jac = pin.computeFrameJacobian(
+                model, data, q[p], exc.tip_frame, pin.LOCAL_WORLD_ALIGNED
+            )
             if isinstance(tip_load, WorldWrench):
                 wrench = np.concatenate([tip_load.force, tip_load.moment])
             else:
@@ -361,8 +399,13 @@ class PinocchioPath:
                 w = -tip_load.force * sense * v / speed if speed > 0 else np.zeros(3)
                 wrench = np.concatenate([w, np.zeros(3)])
             tau[:, p] -= jac.T @ wrench
-        return StaticMoments(tip=tip, M_static=tau[exc.idx_v].T.copy(),
-                             support=tau[0:6].T.copy(), radius=radius, method="pinocchio")
+        return StaticMoments(
+            tip=tip,
+            M_static=tau[exc.idx_v].T.copy(),
+            support=tau[0:6].T.copy(),
+            radius=radius,
+            method="pinocchio",
+        )
 
 
 def choose_method(excavator: Excavator, method: str) -> str:
@@ -373,9 +416,12 @@ def choose_method(excavator: Excavator, method: str) -> str:
     if method == "fast" and reason:
         raise GridError(f"the fast path cannot handle this model: {reason}")
     if method == "auto" and reason:
-        warnings.warn(f"static moments: the fast path cannot handle this model ({reason}); "
-                      "using rneaInParallel plus per-pose Pinocchio kinematics (slower)",
-                      RuntimeWarning, stacklevel=3)
+        warnings.warn(
+            f"static moments: the fast path cannot handle this model ({reason}); "
+            "using rneaInParallel plus per-pose Pinocchio kinematics (slower)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
         return "pinocchio"
     return "fast" if method == "auto" else method
 
@@ -383,15 +429,22 @@ def choose_method(excavator: Excavator, method: str) -> str:
 def _angles(excavator: Excavator, angles) -> np.ndarray:
     a = np.asarray(angles, dtype=float)
     if a.ndim != 2 or a.shape[1] != 4:
-        raise GridError(f"angles must be an N×4 array (swing, boom, arm, bucket) [rad], "
-                        f"got shape {a.shape}")
+        raise GridError(
+            f"angles must be an N×4 array (swing, boom, arm, bucket) [rad], got shape {a.shape}"
+        )
     if not np.all(np.isfinite(a)):
         raise GridError("angles contain NaN or infinite values")
     return a
 
 
-def static_moments(excavator: Excavator, angles, *, payload: float = 0.0,
-                   tip_load: TipLoad | None = None, method: str = "auto") -> StaticMoments:
+def static_moments(
+    excavator: Excavator,
+    angles,
+    *,
+    payload: float = 0.0,
+    tip_load: TipLoad | None = None,
+    method: str = "auto",
+) -> StaticMoments:
     """Static driving moments, tip positions and support wrench at arbitrary poses.
 
     ``angles`` (N×4) [rad] swing, boom, arm, bucket; ``payload`` [kg] at the payload frame;
@@ -408,12 +461,14 @@ def static_moments(excavator: Excavator, angles, *, payload: float = 0.0,
 
 def _cross3(a, b) -> np.ndarray:
     """a × b for two 3-vectors (np.cross costs ~15 µs a call on small arrays)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
-def static_moments_loop(excavator: Excavator, angles, *, payload: float = 0.0,
-                        tip_load: TipLoad | None = None) -> StaticMoments:
+def static_moments_loop(
+    excavator: Excavator, angles, *, payload: float = 0.0, tip_load: TipLoad | None = None
+) -> StaticMoments:
     """The plain reference: one ``pin.computeStaticTorque`` call per pose with f_ext.
 
     f_ext is built the documented way: each load's world wrench about the world origin,
@@ -453,8 +508,7 @@ def static_moments_loop(excavator: Excavator, angles, *, payload: float = 0.0,
         fext[tip_joint] = pin.Force.Zero()
         if payload > 0:
             r_pay = data.oMf[exc.payload_frame].translation
-            fext[pay_joint] = data.oMi[pay_joint].actInv(pin.Force(weight,
-                                                                   _cross3(r_pay, weight)))
+            fext[pay_joint] = data.oMi[pay_joint].actInv(pin.Force(weight, _cross3(r_pay, weight)))
         if tip_load is not None:
             if digging is None:
                 f, mw = tip_load.force, tip_load.moment
@@ -467,18 +521,19 @@ def static_moments_loop(excavator: Excavator, angles, *, payload: float = 0.0,
                 f = -tip_load.force * v / speed if speed > 0 else np.zeros(3)
                 mw = np.zeros(3)
             fext[tip_joint] = fext[tip_joint] + data.oMi[tip_joint].actInv(
-                pin.Force(f, mw + _cross3(r_tip, f)))
+                pin.Force(f, mw + _cross3(r_tip, f))
+            )
         tau = pin.computeStaticTorque(model, data, q[p], fext)
         tip[p], moments[p], support[p] = r_tip, tau[exc.idx_v], tau[0:6]
         rel = r_tip - pivot
         along, side = forward @ rel, forward[0] * rel[1] - forward[1] * rel[0]
         radius[p] = math.copysign(math.hypot(along, side), along if along else 1.0)
-    return StaticMoments(tip=tip, M_static=moments, support=support, radius=radius,
-                         method="loop")
+    return StaticMoments(tip=tip, M_static=moments, support=support, radius=radius, method="loop")
 
 
-def point_force_moments(excavator: Excavator, angles, points, forces,
-                        body: str = "bucket") -> StaticMoments:
+def point_force_moments(
+    excavator: Excavator, angles, points, forces, body: str = "bucket"
+) -> StaticMoments:
     """Static driving moments and support wrench of external forces alone (no gravity).
 
     ``forces`` (N, 3) [N], world axes, act at world ``points`` (N, 3) [m] fixed to the segment of
@@ -500,6 +555,6 @@ def point_force_moments(excavator: Excavator, angles, points, forces,
         moments[:, i] = -_dot(st.axis[:, i], np.cross(points - st.p[:, i], forces))
     support = np.concatenate([-forces, -np.cross(points, forces)], axis=1)
     radius, _, _ = kin.outer_coordinates(excavator, a)
-    return StaticMoments(tip=st.tip, M_static=moments, support=support, radius=radius,
-                         method="fast")
-
+    return StaticMoments(
+        tip=st.tip, M_static=moments, support=support, radius=radius, method="fast"
+    )

@@ -31,11 +31,12 @@ import numpy as np
 
 from .._repr import compact_repr
 from ..errors import GridError
-from .grid import Grid, check_count
 from ..model.kinematics import Envelope
 from ..model.kinematics import envelope as working_range
-from .loads import DiggingForce, TipLoad, WorldWrench, check_payload
 from ..model.loader import JOINT_ROLES, Excavator
+from .grid import Grid, check_count
+from .loads import DiggingForce, TipLoad, WorldWrench, check_payload
+from .maps import MapAccumulator, MomentMaps
 from .statics import (
     Chain,
     PinocchioPath,
@@ -44,10 +45,16 @@ from .statics import (
     fast_path_unsupported,
     finish,
 )
-from .maps import MapAccumulator, MomentMaps
 
-__all__ = ["DEFAULT_CELL", "DEFAULT_RESOLUTION", "Extremes", "Grid", "MomentMaps",
-           "WorkspaceResult", "sweep"]           # Grid and MomentMaps re-exported
+__all__ = [
+    "DEFAULT_CELL",
+    "DEFAULT_RESOLUTION",
+    "Extremes",
+    "Grid",
+    "MomentMaps",
+    "WorkspaceResult",
+    "sweep",
+]  # Grid and MomentMaps re-exported
 
 DEFAULT_RESOLUTION = 81
 DEFAULT_CELL = 0.1
@@ -74,9 +81,14 @@ class Extremes:
 
     def row(self, k: int) -> dict:
         """One quantity's extreme as a JSON-ready dict."""
-        return {"value": float(self.value[k]), "pose_index": int(self.index[k]),
-                "q_rad": self.q[k].tolist(), "tip_m": self.tip[k].tolist(),
-                "radius_m": float(self.radius[k]), "height_m": float(self.tip[k, 2])}
+        return {
+            "value": float(self.value[k]),
+            "pose_index": int(self.index[k]),
+            "q_rad": self.q[k].tolist(),
+            "tip_m": self.tip[k].tolist(),
+            "radius_m": float(self.radius[k]),
+            "height_m": float(self.tip[k, 2]),
+        }
 
 
 class _Running:
@@ -90,8 +102,9 @@ class _Running:
         self.tip = np.full((k, 3), np.nan)
         self.radius = np.full(k, np.nan)
 
-    def update(self, values: np.ndarray, index: np.ndarray, tip: np.ndarray,
-               radius: np.ndarray) -> None:
+    def update(
+        self, values: np.ndarray, index: np.ndarray, tip: np.ndarray, radius: np.ndarray
+    ) -> None:
         """values (k, n) for poses with flat indices index (n,), tips (n, 3)."""
         v = self.sign * values
         best = np.argmax(v, axis=1)
@@ -108,8 +121,14 @@ class _Running:
         found = self.index >= 0
         q = np.full((len(self.names), 4), np.nan)
         q[found] = grid.angles(self.index[found])
-        return Extremes(names=self.names, value=self.sign * self.value, index=self.index,
-                        q=q, tip=self.tip, radius=self.radius)
+        return Extremes(
+            names=self.names,
+            value=self.sign * self.value,
+            index=self.index,
+            q=q,
+            tip=self.tip,
+            radius=self.radius,
+        )
 
 
 @dataclass(frozen=True)
@@ -162,8 +181,10 @@ class WorkspaceResult:
         import pandas as pd
 
         if self.q is None:
-            raise GridError("the per-pose arrays were not kept; run sweep(..., "
-                            "keep_poses=True) for a per-pose table (see extremes_dataframe)")
+            raise GridError(
+                "the per-pose arrays were not kept; run sweep(..., "
+                "keep_poses=True) for a per-pose table (see extremes_dataframe)"
+            )
         cols = {}
         for k, role in enumerate(self.joints):
             cols[f"q_{role}_rad"] = self.q[:, k]
@@ -183,31 +204,48 @@ class WorkspaceResult:
 
         rows = []
         for quantity, unit, kind, ext in (
-                ("M_static", "N·m", "max", self.M_max), ("M_static", "N·m", "min", self.M_min),
-                ("power", "W", "max", self.P_max),
-                ("support", "", "max", self.support_max),
-                ("support", "", "min", self.support_min), ("reach", "m", "max", self.reach)):
+            ("M_static", "N·m", "max", self.M_max),
+            ("M_static", "N·m", "min", self.M_min),
+            ("power", "W", "max", self.P_max),
+            ("support", "", "max", self.support_max),
+            ("support", "", "min", self.support_min),
+            ("reach", "m", "max", self.reach),
+        ):
             for k, name in enumerate(ext.names):
                 r = ext.row(k)
-                rows.append({"quantity": quantity, "name": name, "kind": kind,
-                             "unit": unit or SUPPORT_UNITS[k], "value": r["value"],
-                             **{f"q_{role}_rad": r["q_rad"][j]
-                                for j, role in enumerate(self.joints)},
-                             "tip_x_m": r["tip_m"][0], "tip_y_m": r["tip_m"][1],
-                             "tip_z_m": r["tip_m"][2], "radius_m": r["radius_m"]})
+                rows.append(
+                    {
+                        "quantity": quantity,
+                        "name": name,
+                        "kind": kind,
+                        "unit": unit or SUPPORT_UNITS[k],
+                        "value": r["value"],
+                        **{f"q_{role}_rad": r["q_rad"][j] for j, role in enumerate(self.joints)},
+                        "tip_x_m": r["tip_m"][0],
+                        "tip_y_m": r["tip_m"][1],
+                        "tip_z_m": r["tip_m"][2],
+                        "radius_m": r["radius_m"],
+                    }
+                )
         return pd.DataFrame(rows)
 
     def summary(self) -> dict:
         """The reductions as a JSON-ready dict (what ``summary.json`` holds)."""
-        def per(ext: Extremes, unit: str, names=None) -> dict:
-            return {name: {**ext.row(k), "unit": unit if names is None else names[k]}
-                    for k, name in enumerate(ext.names)}
 
-        loads = {"gravity_m_s2": self.gravity.tolist(), "payload_kg": self.payload,
-                 "tip_load": None if self.tip_load is None else self.tip_load.describe(),
-                 "speeds_rad_s": dict(zip(self.joints, _nan_none(self.speeds), strict=True)),
-                 "power_definition": "P_i = omega_i * |M_i| [W]: joint i moving at its "
-                                     "nominal speed omega_i against its static moment"}
+        def per(ext: Extremes, unit: str, names=None) -> dict:
+            return {
+                name: {**ext.row(k), "unit": unit if names is None else names[k]}
+                for k, name in enumerate(ext.names)
+            }
+
+        loads = {
+            "gravity_m_s2": self.gravity.tolist(),
+            "payload_kg": self.payload,
+            "tip_load": None if self.tip_load is None else self.tip_load.describe(),
+            "speeds_rad_s": dict(zip(self.joints, _nan_none(self.speeds), strict=True)),
+            "power_definition": "P_i = omega_i * |M_i| [W]: joint i moving at its "
+            "nominal speed omega_i against its static moment",
+        }
         m = self.maps
         return {
             "model": self.model_name,
@@ -223,14 +261,17 @@ class WorkspaceResult:
             "support_max": per(self.support_max, "", SUPPORT_UNITS),
             "support_min": per(self.support_min, "", SUPPORT_UNITS),
             "support_definition": "wrench the support applies to the undercarriage, world axes, "
-                                  "about the world origin (Pinocchio's base components of tau)",
+            "about the world origin (Pinocchio's base components of tau)",
             "reach": per(self.reach, "m"),
             "maps": m.describe(),
-            "envelope": {"source": "excavator_pin.model.kinematics.envelope: the tip's working range "
-                                   "for the joint limits, in the digging plane",
-                         "swing_rad": self.envelope.swing, **self.envelope.to_dict(),
-                         "radius_m": self.envelope.radius.tolist(),
-                         "height_m": self.envelope.height.tolist()},
+            "envelope": {
+                "source": "excavator_pin.model.kinematics.envelope: the tip's working range "
+                "for the joint limits, in the digging plane",
+                "swing_rad": self.envelope.swing,
+                **self.envelope.to_dict(),
+                "radius_m": self.envelope.radius.tolist(),
+                "height_m": self.envelope.height.tolist(),
+            },
         }
 
     def save(self, out: str | Path, *, poses: bool = True) -> list[Path]:
@@ -240,11 +281,14 @@ class WorkspaceResult:
         written = []
         if poses:
             if self.q is None:
-                raise GridError("the per-pose arrays were not kept (keep_poses=False); "
-                                "save(..., poses=False) writes the reductions only")
+                raise GridError(
+                    "the per-pose arrays were not kept (keep_poses=False); "
+                    "save(..., poses=False) writes the reductions only"
+                )
             path = out / "workspace.npz"
-            np.savez(path, q=self.q, tip=self.tip, M_static=self.M_static,
-                     joints=np.array(self.joints))
+            np.savez(
+                path, q=self.q, tip=self.tip, M_static=self.M_static, joints=np.array(self.joints)
+            )
             written.append(path)
         path = out / "maps.npz"
         np.savez(path, **self.maps.arrays())
@@ -277,8 +321,9 @@ def _speeds(excavator: Excavator, speeds) -> np.ndarray:
     try:
         v = np.asarray(speeds, dtype=float).reshape(4)
     except (TypeError, ValueError):
-        raise GridError(f"speeds must be 4 joint speeds (swing, boom, arm, bucket) [rad/s], "
-                        f"got {speeds!r}") from None
+        raise GridError(
+            f"speeds must be 4 joint speeds (swing, boom, arm, bucket) [rad/s], got {speeds!r}"
+        ) from None
     if not np.all(np.isfinite(v)) or np.any(v < 0):
         raise GridError(f"speeds must be finite and >= 0 rad/s, got {v.tolist()}")
     return v
@@ -302,8 +347,15 @@ def _progress(total: int, progress: bool | None):
     from tqdm import tqdm
 
     show = progress if progress is not None else (sys.stderr.isatty() and total >= 2_000_000)
-    return tqdm(total=total, unit="pose", unit_scale=True, disable=not show, file=sys.stderr,
-                desc="sweep", leave=False)
+    return tqdm(
+        total=total,
+        unit="pose",
+        unit_scale=True,
+        disable=not show,
+        file=sys.stderr,
+        desc="sweep",
+        leave=False,
+    )
 
 
 def _grid(excavator: Excavator, grid, resolution, poses, swing, ranges) -> Grid:
@@ -317,8 +369,12 @@ def _grid(excavator: Excavator, grid, resolution, poses, swing, ranges) -> Grid:
         raise GridError("give either resolution or poses, not both")
     if poses is not None:
         return Grid.from_budget(excavator, poses, swing=swing, ranges=ranges)
-    return Grid.from_resolution(excavator, DEFAULT_RESOLUTION if resolution is None
-                                else resolution, swing=swing, ranges=ranges)
+    return Grid.from_resolution(
+        excavator,
+        DEFAULT_RESOLUTION if resolution is None else resolution,
+        swing=swing,
+        ranges=ranges,
+    )
 
 
 def _cell(cell) -> float:
@@ -344,9 +400,11 @@ def _physical_memory() -> float:
 
 
 def _too_many_to_keep(n: int, need: float) -> GridError:
-    return GridError(f"keeping the per-pose arrays of {n:,} poses needs {need / 1e9:,.1f} GB, "
-                     f"more than this machine has: sweep with keep_poses=False (CLI --no-poses) "
-                     f"to get the reductions only, or use fewer poses")
+    return GridError(
+        f"keeping the per-pose arrays of {n:,} poses needs {need / 1e9:,.1f} GB, "
+        f"more than this machine has: sweep with keep_poses=False (CLI --no-poses) "
+        f"to get the reductions only, or use fewer poses"
+    )
 
 
 class _Reductions:
@@ -357,16 +415,21 @@ class _Reductions:
         self.maps = MapAccumulator(chain, cell)
         self.m_max, self.m_min = _Running(JOINT_ROLES, 1.0), _Running(JOINT_ROLES, -1.0)
         self.s_max, self.s_min = _Running(SUPPORT_NAMES, 1.0), _Running(SUPPORT_NAMES, -1.0)
-        self.reach = _Running(("radius_max", "height_max", "depth_max",
-                               "radius_at_ground_max"), 1.0)
+        self.reach = _Running(
+            ("radius_max", "height_max", "depth_max", "radius_at_ground_max"), 1.0
+        )
         self.kept = None
         if keep_poses:
             need = n * _KEPT_BYTES_PER_POSE
             if need > _physical_memory():
                 raise _too_many_to_keep(n, need)
             try:
-                self.kept = {"q": np.empty((n, 4)), "tip": np.empty((n, 3)),
-                             "M": np.empty((n, 4)), "support": np.empty((n, 6))}
+                self.kept = {
+                    "q": np.empty((n, 4)),
+                    "tip": np.empty((n, 3)),
+                    "M": np.empty((n, 4)),
+                    "support": np.empty((n, 6)),
+                }
             except MemoryError:
                 raise _too_many_to_keep(n, need) from None
 
@@ -381,7 +444,7 @@ class _Reductions:
         self.reach.update(np.stack([radius, height, -height, ground]), index, tip, radius)
         self.maps.add(radius, height, res.M_static)
         if self.kept is not None:
-            run = slice(index[0], index[-1] + 1)          # chunks are contiguous runs
+            run = slice(index[0], index[-1] + 1)  # chunks are contiguous runs
             self.kept["q"][run] = angles()
             self.kept["tip"][run] = tip
             self.kept["M"][run] = res.M_static
@@ -395,32 +458,49 @@ def _power(mx: Extremes, mn: Extremes, speeds: np.ndarray) -> Extremes:
     def pick(a, b):
         return np.where(use_max.reshape((-1,) + (1,) * (a.ndim - 1)), a, b)
 
-    return Extremes(names=mx.names, value=speeds * np.fmax(np.abs(mx.value), np.abs(mn.value)),
-                    index=pick(mx.index, mn.index), q=pick(mx.q, mn.q),
-                    tip=pick(mx.tip, mn.tip), radius=pick(mx.radius, mn.radius))
+    return Extremes(
+        names=mx.names,
+        value=speeds * np.fmax(np.abs(mx.value), np.abs(mn.value)),
+        index=pick(mx.index, mn.index),
+        q=pick(mx.q, mn.q),
+        tip=pick(mx.tip, mn.tip),
+        radius=pick(mx.radius, mn.radius),
+    )
 
 
 def _reach(ext: Extremes) -> Extremes:
-    value = ext.value.copy()                    # depth_max = −(lowest tip height)
-    value[~np.isfinite(value)] = np.nan         # no pose with the tip at ground level
-    return Extremes(names=ext.names, value=value, index=ext.index, q=ext.q, tip=ext.tip,
-                    radius=ext.radius)
+    value = ext.value.copy()  # depth_max = −(lowest tip height)
+    value[~np.isfinite(value)] = np.nan  # no pose with the tip at ground level
+    return Extremes(
+        names=ext.names, value=value, index=ext.index, q=ext.q, tip=ext.tip, radius=ext.radius
+    )
 
 
-def sweep(excavator: Excavator, grid: Grid | None = None, *,
-          resolution: int | Sequence[int] | None = None, poses: int | None = None,
-          swing: float | Sequence[float] = (0.0,),
-          ranges: Mapping[str, Sequence[float]] | None = None, payload: float = 0.0,
-          tip_load: TipLoad | None = None, speeds: Sequence[float] | None = None,
-          cell: float = DEFAULT_CELL, keep_poses: bool = True, method: str = "auto",
-          chunk_size: int = 1 << 15, progress: bool | None = None) -> WorkspaceResult:
+def sweep(
+    excavator: Excavator,
+    grid: Grid | None = None,
+    *,
+    resolution: int | Sequence[int] | None = None,
+    poses: int | None = None,
+    swing: float | Sequence[float] = (0.0,),
+    ranges: Mapping[str, Sequence[float]] | None = None,
+    payload: float = 0.0,
+    tip_load: TipLoad | None = None,
+    speeds: Sequence[float] | None = None,
+    cell: float = DEFAULT_CELL,
+    keep_poses: bool = True,
+    method: str = "auto",
+    chunk_size: int = 1 << 15,
+    progress: bool | None = None,
+) -> WorkspaceResult:
     """The space-static simulation: static moments over a grid of poses, reduced as it streams.
 
     The grid: ``grid`` (a :class:`Grid`), or ``resolution`` values per pitch joint (one int or
     boom, arm, bucket; default :data:`DEFAULT_RESOLUTION`), or a total budget of ``poses``;
     at the ``swing`` angles [rad], over ``ranges`` {joint: (lower, upper) [rad]} (default the
     joint limits). Loads: ``payload`` [kg] at the payload frame, ``tip_load`` a
-    :class:`~excavator_pin.workspace.statics.WorldWrench` or :class:`~excavator_pin.workspace.statics.DiggingForce`.
+    :class:`~excavator_pin.workspace.loads.WorldWrench` or
+    :class:`~excavator_pin.workspace.loads.DiggingForce`.
     ``speeds`` [rad/s] the nominal joint speeds of the power (default the URDF's velocity
     limits). ``cell`` [m] the maps' cell size. ``keep_poses`` keeps the per-pose arrays
     (N × 21 floats: turn it off for huge sweeps). ``method``: "auto", "fast" or "pinocchio"
@@ -430,20 +510,27 @@ def sweep(excavator: Excavator, grid: Grid | None = None, *,
     grid = _grid(excavator, grid, resolution, poses, swing, ranges)
     payload = check_payload(payload)
     if tip_load is not None and not isinstance(tip_load, (WorldWrench, DiggingForce)):
-        raise GridError(f"tip_load must be None, a WorldWrench or a DiggingForce, "
-                        f"got {tip_load!r}")
+        raise GridError(f"tip_load must be None, a WorldWrench or a DiggingForce, got {tip_load!r}")
     speeds = _speeds(excavator, speeds)
     cell = _cell(cell)
     chunk_size = check_count(chunk_size, "chunk_size")
     requested, method = method, choose_method(excavator, method)
     if method == "fast":
-        note = ("vectorised over the model's placements and inertias: every output linear in "
-                "(1, cos, sin) of the bucket angle per (swing, boom, arm) block")
+        note = (
+            "vectorised over the model's placements and inertias: every output linear in "
+            "(1, cos, sin) of the bucket angle per (swing, boom, arm) block"
+        )
     else:
         reason = fast_path_unsupported(excavator)
-        note = ("rneaInParallel on a payload-augmented model plus per-pose Pinocchio "
-                "kinematics for the tip; " + (f"the fast path cannot handle this model: {reason}"
-                                              if reason else f"requested (method={requested!r})"))
+        note = (
+            "rneaInParallel on a payload-augmented model plus per-pose Pinocchio "
+            "kinematics for the tip; "
+            + (
+                f"the fast path cannot handle this model: {reason}"
+                if reason
+                else f"requested (method={requested!r})"
+            )
+        )
 
     chain = Chain(excavator)
     n, nk = grid.size, grid.shape[3]
@@ -454,10 +541,15 @@ def sweep(excavator: Excavator, grid: Grid | None = None, *,
     with _progress(n, progress) as bar:
         for blocks, k0, k1 in _chunks(grid, chunk_size):
             index = (blocks[:, None] * nk + np.arange(k0, k1)[None, :]).ravel()
-            if fallback is None:      # one coefficient set per (swing, boom, arm) block
-                kc, sense = coefficients(chain, grid.swing[sw_i[blocks]],
-                                         grid.boom[bm_i[blocks]], grid.arm[ar_i[blocks]],
-                                         payload, tip_load)
+            if fallback is None:  # one coefficient set per (swing, boom, arm) block
+                kc, sense = coefficients(
+                    chain,
+                    grid.swing[sw_i[blocks]],
+                    grid.boom[bm_i[blocks]],
+                    grid.arm[ar_i[blocks]],
+                    payload,
+                    tip_load,
+                )
                 y = np.matmul(kc.transpose(1, 0, 2), trig[:, k0:k1]).reshape(kc.shape[1], -1)
                 res = finish(y, np.repeat(sense, k1 - k0), tip_load)
             else:
@@ -468,12 +560,27 @@ def sweep(excavator: Excavator, grid: Grid | None = None, *,
     mx, mn = red.m_max.result(grid), red.m_min.result(grid)
     kept = red.kept or {}
     return WorkspaceResult(
-        joints=JOINT_ROLES, model_name=excavator.model.name, grid=grid, method=method,
+        joints=JOINT_ROLES,
+        model_name=excavator.model.name,
+        grid=grid,
+        method=method,
         method_note=note,
-        payload=payload, tip_load=tip_load, speeds=speeds, gravity=chain.gravity.copy(),
-        n_poses=n, M_max=mx, M_min=mn, P_max=_power(mx, mn, speeds),
-        support_max=red.s_max.result(grid), support_min=red.s_min.result(grid),
-        reach=_reach(red.reach.result(grid)), maps=red.maps.result(),
+        payload=payload,
+        tip_load=tip_load,
+        speeds=speeds,
+        gravity=chain.gravity.copy(),
+        n_poses=n,
+        M_max=mx,
+        M_min=mn,
+        P_max=_power(mx, mn, speeds),
+        support_max=red.s_max.result(grid),
+        support_min=red.s_min.result(grid),
+        reach=_reach(red.reach.result(grid)),
+        maps=red.maps.result(),
         envelope=working_range(excavator, swing=float(grid.swing[0])),
-        q=kept.get("q"), tip=kept.get("tip"), M_static=kept.get("M"),
-        power=None if not kept else np.abs(kept["M"]) * speeds, support=kept.get("support"))
+        q=kept.get("q"),
+        tip=kept.get("tip"),
+        M_static=kept.get("M"),
+        power=None if not kept else np.abs(kept["M"]) * speeds,
+        support=kept.get("support"),
+    )
