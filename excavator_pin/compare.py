@@ -36,8 +36,9 @@ from matplotlib.figure import Figure
 from .cycle.dynamics import CycleResult, simulate
 from .cycle.task import Task, load_task
 from .errors import ExcavatorModelError, TaskError, UnreachableError
-from .model import kinematics
-from .model.loader import JOINT_ROLES, Excavator, load
+from .model import working_range
+from .model.excavator import JOINT_ROLES, Excavator
+from .model.loader import load
 
 __all__ = [
     "COLUMNS",
@@ -91,7 +92,7 @@ class ModelRun:
     result: CycleResult | None
     status: str
     message: str
-    envelope: kinematics.Envelope
+    envelope: working_range.Envelope
 
     @property
     def reachable(self) -> bool:
@@ -124,8 +125,8 @@ def run_models(
     """Simulate the same ``task`` (None: the default cycle) on every model.
 
     ``models`` maps a label to a URDF path (loaded with the default roles) or to a loaded
-    :class:`~excavator_pin.model.loader.Excavator` (load it yourself to give it its roles). A model
-    that cannot reach the task's targets is kept, with status "unreachable".
+    :class:`~excavator_pin.model.excavator.Excavator` (load it yourself to give it its roles).
+    A model that cannot reach the task's targets is kept, with status "unreachable".
     """
     if not isinstance(models, Mapping) or not models:
         raise ExcavatorModelError(
@@ -136,7 +137,7 @@ def run_models(
     runs = []
     for label, model in models.items():
         exc = _excavator(str(label), model)
-        env = kinematics.envelope(exc, task.dig.swing)
+        env = working_range.envelope(exc, task.dig.swing)
         try:
             result, status, message = simulate(exc, task), "ok", ""
         except UnreachableError as err:
@@ -214,7 +215,7 @@ def compare(
 ) -> pd.DataFrame:
     """Run one task on several models; one row per model and joint (module docstring).
 
-    ``models``: label → URDF path or loaded :class:`~excavator_pin.model.loader.Excavator` (each
+    ``models``: label → URDF path or loaded :class:`~excavator_pin.model.excavator.Excavator` (each
     with its own roles); ``task``: a :class:`~excavator_pin.cycle.task.Task`, a TOML path or None
     (the default cycle).
     """

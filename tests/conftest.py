@@ -9,7 +9,8 @@ import pinocchio as pin
 import pytest
 
 import excavator_pin
-from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
+from excavator_pin.model.design import DEFAULT_DESIGN
+from excavator_pin.model.urdf_writer import write_urdf
 
 REPO = Path(__file__).resolve().parents[1]
 MODELS = REPO / "models"

@@ -18,7 +18,8 @@ from excavator_pin.compare import COLUMNS, EXTRA_COLUMNS, compare, figures, run_
 from excavator_pin.cycle.dynamics import simulate
 from excavator_pin.cycle.task import load_task
 from excavator_pin.errors import ExcavatorModelError, TaskError
-from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
+from excavator_pin.model.design import DEFAULT_DESIGN
+from excavator_pin.model.urdf_writer import write_urdf
 
 LONG_ARM = MODELS / "excavator_16t_long_arm.urdf"
 

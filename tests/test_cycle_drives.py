@@ -26,7 +26,7 @@ from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_h
 from excavator_pin.drives.stability import stability
 from excavator_pin.drives.stability_map import add_sweep_stability, stability_map
 from excavator_pin.errors import GridError
-from excavator_pin.model.loader import JOINT_ROLES
+from excavator_pin.model.excavator import JOINT_ROLES
 from excavator_pin.workspace.sweep import sweep
 
 DRIVE_COLUMNS = [f"{k}_cyl_{j}" for j in CYLINDER_ROLES for k in ("F", "p", "Q")]

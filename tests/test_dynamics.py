@@ -12,7 +12,7 @@ from user_models import ROLES, VARIED, flipped_urdf
 
 import excavator_pin as ep
 from excavator_pin.cycle.dynamics import CYCLE_COLUMNS, cycle_table
-from excavator_pin.model.design import write_urdf
+from excavator_pin.model.urdf_writer import write_urdf
 
 #: cycle.csv columns as the issue writes them (J = swing, boom, arm, bucket)
 ISSUE_COLUMNS = (

@@ -21,8 +21,9 @@ from excavator_pin.drives.hydraulics import (
 )
 from excavator_pin.drives.linkage import DirectCylinder, FourBarCylinder
 from excavator_pin.errors import HydraulicsError
-from excavator_pin.model import design
-from excavator_pin.model.loader import JOINT_ROLES, default_model_path
+from excavator_pin.model import design, urdf_writer
+from excavator_pin.model.excavator import JOINT_ROLES
+from excavator_pin.model.loader import default_model_path
 
 SIDECAR = MODELS / "excavator_16t.hydraulics.toml"
 
@@ -325,7 +326,7 @@ def test_check_reports_stroke_and_dead_centre(exc, tmp_path):
     assert any(m.startswith("arm: length") for m in hyd.check(exc))
     # the first-estimate boom mounts (before tuning) crossed the dead centre at the low limit
     bad = design.DEFAULT_DESIGN.replace(boom_cyl_base=(0.72, 0.02), boom_cyl_rod=(2.35, -0.30))
-    e2 = excavator_pin.load(design.write_urdf(tmp_path / "dead.urdf", bad))
+    e2 = excavator_pin.load(urdf_writer.write_urdf(tmp_path / "dead.urdf", bad))
     h2 = hydraulics_from_mapping(e2, tomllib.loads(SIDECAR.read_text()))
     assert any("boom: the lever dL/dθ passes through zero" in m for m in h2.check(e2))
 
@@ -333,7 +334,7 @@ def test_check_reports_stroke_and_dead_centre(exc, tmp_path):
 # -- the sidecar --------------------------------------------------------------------------------
 def test_committed_sidecars_are_regenerated_identically():
     for stem, d in design.DESIGNS.items():
-        assert (MODELS / f"{stem}.hydraulics.toml").read_text() == design.hydraulics_toml(d)
+        assert (MODELS / f"{stem}.hydraulics.toml").read_text() == urdf_writer.hydraulics_toml(d)
     packaged = default_model_path().with_name("excavator_16t.hydraulics.toml")
     assert packaged.read_text() == SIDECAR.read_text()
 

@@ -11,7 +11,9 @@ from user_models import ROLES, VARIED, flipped_urdf
 
 import excavator_pin as ep
 from excavator_pin.model import kinematics as kin
-from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
+from excavator_pin.model import working_range
+from excavator_pin.model.design import DEFAULT_DESIGN
+from excavator_pin.model.urdf_writer import write_urdf
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +101,7 @@ def test_inverse_round_trip(name, request):
 
 
 def test_unreachable_says_how_far(default):
-    env = kin.envelope(default)
+    env = working_range.envelope(default)
     far = env.max_reach_ground + 2.0
     with pytest.raises(ep.UnreachableError, match=r"out of reach.* 2\.\d\d\d m away"):
         kin.inverse(default, far, 0.0, -1.0)
@@ -113,7 +115,7 @@ def test_envelope_iso_figures_default_analytic(default):
     """The default design's chain is straight at zero angles (design.py), so its ISO figures
     follow from its dimensions and limits by plane geometry."""
     d = DEFAULT_DESIGN
-    env = kin.envelope(default)
+    env = working_range.envelope(default)
     o3 = np.array([d.boom_foot[0], d.swing_height + d.boom_foot[1]])
     # digging depth: boom at its lower limit, arm and bucket hanging straight down in line
     o4 = o3 + d.boom_length * np.array([math.cos(d.boom_limits[0]), math.sin(d.boom_limits[0])])
@@ -134,7 +136,7 @@ def test_envelope_iso_figures_default_analytic(default):
 @pytest.mark.parametrize("name", ["default", "varied", "flipped"])
 def test_envelope_against_random_poses(name, request):
     exc = request.getfixturevalue(name)
-    env = kin.envelope(exc)
+    env = working_range.envelope(exc)
     angles = random_angles(exc, 60_000, seed=4)
     angles[:, 0] = 0.0
     # extremes often sit on the limits: put each coordinate on a limit a third of the time
@@ -166,7 +168,7 @@ def test_envelope_against_random_poses(name, request):
 
 
 def test_envelope_grows_with_the_chain(default, varied):
-    a, b = kin.envelope(default), kin.envelope(varied)
+    a, b = working_range.envelope(default), working_range.envelope(varied)
     d, v = DEFAULT_DESIGN, VARIED
     # varied: boom +0.6 m, arm −0.4 m, tip radius +0.15 m — longer overall
     assert (
@@ -177,9 +179,9 @@ def test_envelope_grows_with_the_chain(default, varied):
 
 
 def test_envelope_is_swing_invariant_and_cached(default):
-    a = kin.envelope(default, 0.0)
-    assert kin.envelope(default, 0.0) is a
-    b = kin.envelope(default, 1.2)
+    a = working_range.envelope(default, 0.0)
+    assert working_range.envelope(default, 0.0) is a
+    b = working_range.envelope(default, 1.2)
     assert b.max_reach_ground == pytest.approx(a.max_reach_ground, abs=1e-9)
     assert b.to_dict().keys() == {
         "max_reach_ground_m",

@@ -16,7 +16,8 @@ from conftest import DEFAULT_URDF, MODELS, USER_ROLES, make_user_urdf
 import excavator_pin
 from excavator_pin import ExcavatorModelError
 from excavator_pin.errors import ExcavatorModelWarning
-from excavator_pin.model.design import DEFAULT_DESIGN, combine
+from excavator_pin.model.design import DEFAULT_DESIGN
+from excavator_pin.model.parts import combine
 
 REQUIRED_FRAMES = (
     "bucket_tip",
@@ -97,6 +98,20 @@ def test_users_urdf_with_other_names_continuous_swing_no_floating_joint(
         )
         np.testing.assert_allclose(gb[:6], ga[:6], rtol=1e-10, atol=1e-6)
         np.testing.assert_allclose(exc.angles(exc.configuration(th)), th, atol=1e-12)
+
+
+def test_repr_is_short_and_names_file_robot_mass_roles_and_sizes(user_urdf):
+    """print(load()) gives a few lines, not the Pinocchio model's hundreds."""
+    exc = excavator_pin.load(user_urdf, USER_ROLES)
+    text = repr(exc)
+    assert str(exc) == text
+    assert len(text.splitlines()) <= 3 and len(text) < 400
+    assert str(user_urdf) in text and repr(exc.model.name) in text
+    mass = sum(inertia.mass for inertia in exc.model.inertias)  # from the model's inertias
+    assert f"{mass:.1f} kg" in text
+    assert f"nq={exc.model.nq}" in text and f"nv={exc.model.nv}" in text
+    for role, name in USER_ROLES.items():
+        assert f"{role}={name!r}" in text
 
 
 def test_partial_roles_keep_the_other_defaults(tmp_path):

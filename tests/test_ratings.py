@@ -19,7 +19,7 @@ from excavator_pin.drives.iso10567 import (
 )
 from excavator_pin.drives.stability import support_moments
 from excavator_pin.errors import GridError, HydraulicsError
-from excavator_pin.model.loader import JOINT_ROLES
+from excavator_pin.model.excavator import JOINT_ROLES
 
 #: Doosan DX140LCR (14.7 t): bucket 103 kN, arm 55.9 kN (reference data). A 16 t machine is
 #: heavier and the brief's class is bucket ≈ 100 kN, arm 55–75 kN: the accepted bands.

@@ -12,7 +12,8 @@ from user_models import VARIED
 import excavator_pin as ep
 from excavator_pin.cycle.soil import Soil, bucket_width, resistance
 from excavator_pin.model import kinematics as kin
-from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
+from excavator_pin.model.design import DEFAULT_DESIGN
+from excavator_pin.model.urdf_writer import write_urdf
 
 
 @pytest.fixture(scope="module")

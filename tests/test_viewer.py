@@ -23,7 +23,7 @@ import umsgpack
 
 import excavator_pin
 from excavator_pin.errors import ViewerError
-from excavator_pin.model.kinematics import envelope as kin_envelope
+from excavator_pin.model.working_range import envelope as kin_envelope
 from excavator_pin.viewer.scene import Viewer, export_html
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import re
 
-from excavator_pin.model.design import DEFAULT_DESIGN, urdf_string
+from excavator_pin.model.design import DEFAULT_DESIGN
+from excavator_pin.model.urdf_writer import urdf_string
 
 #: a design with other lengths, pivot and limits than the default
 VARIED = DEFAULT_DESIGN.replace(

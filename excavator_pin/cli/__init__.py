@@ -20,7 +20,8 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from ..errors import ExcavatorPinError
-from ..model.loader import DEFAULT_ROLES, Excavator, load
+from ..model.excavator import DEFAULT_ROLES, Excavator
+from ..model.loader import load
 
 COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare")
 

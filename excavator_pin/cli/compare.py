@@ -11,7 +11,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..model.loader import DEFAULT_ROLES, load
+from ..model.excavator import DEFAULT_ROLES
+from ..model.loader import load
 from . import CliError, check_out, output_dir, parse_roles
 
 _SELECTED = re.compile(r"^([^=:]+):(.*)$")

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..model.loader import JOINT_ROLES
+from ..model.excavator import JOINT_ROLES
 from . import add_model_args, load_model
 
 

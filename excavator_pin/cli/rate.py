@@ -24,7 +24,7 @@ from ..drives.iso6015 import iso6015
 from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
 from ..drives.stability import segment_masses
 from ..model import kinematics as kin
-from ..model.loader import JOINT_ROLES
+from ..model.excavator import JOINT_ROLES
 from . import CliError, add_model_args, check_out, load_model, output_dir
 
 

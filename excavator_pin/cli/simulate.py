@@ -12,8 +12,8 @@ import numpy as np
 
 from ..cycle.dynamics import CycleResult, cycle_table, simulate
 from ..cycle.task import compare_characters, load_task
-from ..model.kinematics import envelope
-from ..model.loader import Excavator
+from ..model.excavator import Excavator
+from ..model.working_range import envelope
 from . import add_model_args, check_out, load_model, output_dir
 
 if TYPE_CHECKING:

@@ -35,7 +35,8 @@ import pinocchio as pin
 from .._repr import compact_repr
 from ..errors import TaskError
 from ..model import kinematics as kin
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model import working_range
+from ..model.excavator import JOINT_ROLES, Excavator
 from .soil import Resistance, bucket_width, resistance
 from .task import Task, Trajectory, load_task, trajectory
 
@@ -466,7 +467,7 @@ def _summary(exc, traj, M_s, M_d, P, res: Resistance, task: Task, depth_max) -> 
                 f"the {j} turns at up to {r:.3f} rad/s, above its URDF velocity "
                 f"limit {lim:.3f} rad/s"
             )
-    env = kin.envelope(exc, task.dig.swing)
+    env = working_range.envelope(exc, task.dig.swing)
     cut = {
         "width_m": res.width,
         "volume_bank_m3": bank,

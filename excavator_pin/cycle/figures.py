@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..model.kinematics import Envelope
-from ..model.loader import JOINT_ROLES
+from ..model.excavator import JOINT_ROLES
+from ..model.working_range import Envelope
 from .dynamics import CycleResult
 from .task import Trajectory
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..errors import SoilError
-from ..model.loader import Excavator
+from ..model.excavator import Excavator
 
 __all__ = ["KEYS", "RATING_DENSITY", "Resistance", "Soil", "bucket_width", "resistance"]
 

@@ -41,7 +41,7 @@ import numpy as np
 from .._repr import compact_repr
 from ..errors import SoilError, TaskError, UnreachableError
 from ..model import kinematics as kin
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model.excavator import JOINT_ROLES, Excavator
 from .profiles import PROFILES, progress
 from .soil import Soil
 
@@ -622,7 +622,7 @@ def _dig_poses(exc: Excavator, task: Task, t: np.ndarray, times) -> tuple[np.nda
         path = np.broadcast_to(a, a1.shape + sa.shape + (4,)).copy()
         path[..., 2] = a[2] + (a1[:, None] - a[2]) * sa
         path[..., 3] = a[3] + (k1[:, None] - a[3]) * sk
-        r, z, _ = kin._outer(ch, kin.placements(ch, path))
+        r, z, _ = kin.outer_of_state(ch, kin.placements(ch, path))
         depth = d.surface_height - z.min(axis=1)
         ok = (
             (k1 >= ch.lower[3])

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.loader import Excavator
+from ..model.excavator import Excavator
 from .hydraulics import DriveStates, Hydraulics, drive_states, load_hydraulics, sidecar_path
 from .stability import StabilityResult, stability
 

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from ..model.loader import JOINT_ROLES
+from ..model.excavator import JOINT_ROLES
 from .hydraulics import CYLINDER_ROLES, DriveStates, Hydraulics
 from .iso6015 import ToolForce
 from .iso10567 import DIRECTIONS, LiftCapacity
@@ -440,8 +440,8 @@ def stability_map_figure(
     """Least stability margin [m] per tip cell over every pose swept (all swing and bucket
     angles of the sweep), over tip radius × height; the colours span the data (where some
     cells tip, a diverging scale centred on 0, red below, with the 0 line drawn); with the
-    sweep's ``envelope`` (:class:`~.kinematics.Envelope`) also the working range and the
-    ground, as on the moment maps."""
+    sweep's ``envelope`` (:class:`~excavator_pin.model.working_range.Envelope`) also the working
+    range and the ground, as on the moment maps."""
     from matplotlib.colors import Normalize, TwoSlopeNorm
 
     from ..workspace.figures import draw_working_range

@@ -38,7 +38,7 @@ import pandas as pd
 import pinocchio as pin
 
 from ..errors import HydraulicsError
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model.excavator import JOINT_ROLES, Excavator
 from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
 from .stability import Footprint
 

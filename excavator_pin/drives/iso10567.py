@@ -27,7 +27,7 @@ import pandas as pd
 from .._repr import compact_repr
 from ..errors import ExcavatorModelError, GridError
 from ..model import kinematics as kin
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model.excavator import JOINT_ROLES, Excavator
 from ..workspace.statics import point_force_moments, static_moments
 from .hydraulics import Hydraulics
 from .iso6015 import linear_limit

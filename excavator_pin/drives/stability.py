@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from ..errors import ExcavatorPinError
 from ..model import kinematics as kin
-from ..model.loader import Excavator
+from ..model.excavator import Excavator
 
 __all__ = [
     "TIPPING_LINES",

@@ -1,24 +1,21 @@
 """The machine: the parametric design → URDF, the loader with its roles, and the kinematics.
 
-Holds :mod:`.design` (a frozen :class:`~.design.ExcavatorDesign` whose parts carry the masses,
-written out as a URDF and its hydraulic sidecar), :mod:`.loader` (``load(path, roles)`` →
-:class:`~.loader.Excavator`: the Pinocchio model, the roles and the checks of a user's file) and
-:mod:`.kinematics` (tip pose, outer coordinates, inverse kinematics, the working range).
+Holds the design (:mod:`.parts`: rigid part shapes and their mass properties; :mod:`.design`:
+a frozen :class:`~.design.ExcavatorDesign` whose parts carry the masses; :mod:`.urdf_writer`:
+its URDF and hydraulic sidecar, ``python -m excavator_pin.model.design``), the loaded machine
+(:mod:`.excavator`: :class:`~.excavator.Excavator`, the Pinocchio model with its roles, and
+the segment table; :mod:`.urdf_checks`: the checks of a user's file; :mod:`.loader`:
+``load(path, roles)``) and the kinematics (:mod:`.kinematics`: tip pose, outer coordinates,
+inverse kinematics; :mod:`.working_range`: the working range and its ISO 7135 figures).
 
 May import: Pinocchio, yourdfpy, numpy and :mod:`excavator_pin.errors`. Nothing here imports
 the procedures (``cycle``, ``workspace``), the drives or the views.
 """
 
-from .kinematics import Envelope, envelope, outer_coordinates, tip_position
-from .loader import (
-    DEFAULT_ROLES,
-    FRAME_ROLES,
-    JOINT_ROLES,
-    Excavator,
-    Segment,
-    default_model_path,
-    load,
-)
+from .excavator import DEFAULT_ROLES, FRAME_ROLES, JOINT_ROLES, Excavator, Segment
+from .kinematics import outer_coordinates, tip_position
+from .loader import default_model_path, load
+from .working_range import Envelope, envelope
 
 __all__ = [
     "DEFAULT_ROLES",

@@ -4,7 +4,8 @@ A design is a frozen dataclass of dimensions [m], masses [kg], joint limits [rad
 speed limits [rad/s]. Every segment is built from simple part shapes (boxes, cylinders, a
 sphere); each part carries its share of the segment's mass, so the segment's centre of mass and
 inertia tensor follow from the shapes by the parallel-axis theorem, and the same shapes are the
-visual geometry. :func:`write_urdf` writes the URDF through yourdfpy.
+visual geometry. The parts and their mass properties are :mod:`.parts`; :mod:`.urdf_writer`
+writes the URDF (through yourdfpy) and its hydraulic sidecar.
 
 The numbers of :data:`DEFAULT_DESIGN` (the seed paper's 16,000 kg machine with a 0.6 m³
 bucket) are sourced, or marked as estimates, in ``models/README.md``.
@@ -18,103 +19,15 @@ joint (the paper's vector s_i), so at zero angle boom, arm and bucket are in lin
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field, replace
-from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
-import yourdfpy
 
-__all__ = [
-    "DEFAULT_DESIGN",
-    "DESIGNS",
-    "ExcavatorDesign",
-    "Part",
-    "hydraulics_toml",
-    "urdf_string",
-    "write_hydraulics",
-    "write_urdf",
-]
+from .parts import DARK, GLASS, RED, STEEL, YELLOW, Part, plate
+
+__all__ = ["DEFAULT_DESIGN", "DESIGNS", "ExcavatorDesign"]
 
 _LATERAL_AXIS = (0.0, -1.0, 0.0)
-
-
-@dataclass(frozen=True)
-class Part:
-    """A rigid part of a segment: a shape, its pose in the segment frame, its mass [kg].
-
-    ``shape`` is ``"box"`` (``size`` = x, y, z lengths [m]), ``"cylinder"`` (``size`` =
-    radius, length [m], axis along the part's z) or ``"sphere"`` (``size`` = radius [m]).
-    ``xyz`` [m] and ``rpy`` [rad] place the part's centre in the segment frame (URDF origin).
-    """
-
-    name: str
-    shape: str
-    size: tuple[float, ...]
-    xyz: tuple[float, float, float]
-    mass: float
-    rgba: tuple[float, float, float, float]
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def inertia_about_centre(self) -> np.ndarray:
-        """Inertia tensor [kg·m²] about the part's centre, in the part's own axes."""
-        m = self.mass
-        if self.shape == "box":
-            a, b, c = self.size
-            return np.diag([m * (b * b + c * c), m * (a * a + c * c), m * (a * a + b * b)]) / 12.0
-        if self.shape == "cylinder":
-            r, h = self.size
-            t = m * (3 * r * r + h * h) / 12.0
-            return np.diag([t, t, m * r * r / 2.0])
-        if self.shape == "sphere":
-            (r,) = self.size
-            return np.eye(3) * (2.0 / 5.0) * m * r * r
-        raise ValueError(f"unknown part shape {self.shape!r}; valid: box, cylinder, sphere")
-
-    def rotation(self) -> np.ndarray:
-        """Rotation of the part's axes in the segment frame (URDF rpy convention)."""
-        r, p, y = self.rpy
-        rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
-        ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-        rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
-        return rz @ ry @ rx
-
-
-def combine(parts: list[Part]) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mass [kg], centre of mass [m] and inertia about it [kg·m²] of rigid parts (segment axes)."""
-    mass = sum(p.mass for p in parts)
-    com = sum(p.mass * np.asarray(p.xyz) for p in parts) / mass
-    inertia = np.zeros((3, 3))
-    for p in parts:
-        rot = p.rotation()
-        d = np.asarray(p.xyz) - com
-        inertia += rot @ p.inertia_about_centre() @ rot.T
-        inertia += p.mass * (d @ d * np.eye(3) - np.outer(d, d))
-    return mass, com, inertia
-
-
-def _plate(name, p0, p1, thickness, width, mass, rgba, y=0.0) -> Part:
-    """A flat box from point p0 to p1 in the segment's x-z plane [m]."""
-    (x0, z0), (x1, z1) = p0, p1
-    length = math.hypot(x1 - x0, z1 - z0)
-    pitch = -math.atan2(z1 - z0, x1 - x0)
-    return Part(
-        name,
-        "box",
-        (length, width, thickness),
-        ((x0 + x1) / 2, y, (z0 + z1) / 2),
-        mass,
-        rgba,
-        (0.0, pitch, 0.0),
-    )
-
-
-_YELLOW = (0.95, 0.72, 0.05, 1.0)
-_DARK = (0.18, 0.18, 0.2, 1.0)
-_STEEL = (0.55, 0.55, 0.58, 1.0)
-_GLASS = (0.35, 0.55, 0.7, 1.0)
-_RED = (0.7, 0.1, 0.1, 1.0)
 
 
 @dataclass(frozen=True)
@@ -268,7 +181,7 @@ class ExcavatorDesign:
                 (self.track_length, self.shoe_width, h),
                 (0.0, g, h / 2),
                 self.track_mass,
-                _DARK,
+                DARK,
             ),
             Part(
                 "track_right",
@@ -276,7 +189,7 @@ class ExcavatorDesign:
                 (self.track_length, self.shoe_width, h),
                 (0.0, -g, h / 2),
                 self.track_mass,
-                _DARK,
+                DARK,
             ),
             Part(
                 "carbody",
@@ -284,7 +197,7 @@ class ExcavatorDesign:
                 (1.6, 2 * g - self.shoe_width, 0.5),
                 (0.0, 0.0, 0.62),
                 self.carbody_mass,
-                _DARK,
+                DARK,
             ),
             Part(
                 "swing_ring",
@@ -292,7 +205,7 @@ class ExcavatorDesign:
                 (0.60, self.swing_height - 0.87),
                 (0.0, 0.0, (self.swing_height + 0.87) / 2),
                 self.swing_ring_mass,
-                _STEEL,
+                STEEL,
             ),
         ]
 
@@ -306,7 +219,7 @@ class ExcavatorDesign:
                 (3.3, 2.50, 0.30),
                 (-0.55, 0.0, 0.15),
                 self.platform_mass,
-                _YELLOW,
+                YELLOW,
             ),
             Part(
                 "counterweight",
@@ -314,7 +227,7 @@ class ExcavatorDesign:
                 (0.60, 2.50, 1.00),
                 (cw, 0.0, 0.60),
                 self.counterweight_mass,
-                _DARK,
+                DARK,
             ),
             Part(
                 "engine_hood",
@@ -322,12 +235,12 @@ class ExcavatorDesign:
                 (1.30, 2.40, 0.85),
                 (cw + 0.95, 0.0, 0.72),
                 self.engine_mass,
-                _YELLOW,
+                YELLOW,
             ),
-            Part("tank", "box", (0.90, 0.80, 0.85), (0.55, -0.80, 0.72), self.tank_mass, _YELLOW),
-            Part("cab", "box", (1.00, 0.95, 1.55), (0.40, 0.75, 1.07), self.cab_mass, _GLASS),
-            Part("operator", "sphere", (0.30,), (0.30, 0.75, 0.85), self.operator_mass, _RED),
-            Part("boom_bracket", "box", (0.45, 0.40, fz), (fx, 0.0, fz / 2), 0.0, _YELLOW),
+            Part("tank", "box", (0.90, 0.80, 0.85), (0.55, -0.80, 0.72), self.tank_mass, YELLOW),
+            Part("cab", "box", (1.00, 0.95, 1.55), (0.40, 0.75, 1.07), self.cab_mass, GLASS),
+            Part("operator", "sphere", (0.30,), (0.30, 0.75, 0.85), self.operator_mass, RED),
+            Part("boom_bracket", "box", (0.45, 0.40, fz), (fx, 0.0, fz / 2), 0.0, YELLOW),
         ]
 
     def _boom(self) -> list[Part]:
@@ -335,24 +248,24 @@ class ExcavatorDesign:
         l1, l2 = math.hypot(kx, kz), math.hypot(self.boom_length - kx, kz)
         m1 = self.boom_mass * l1 / (l1 + l2)
         return [
-            _plate("boom_lower", (0.0, 0.0), (kx, kz), 0.50, 0.40, m1, _YELLOW),
-            _plate(
+            plate("boom_lower", (0.0, 0.0), (kx, kz), 0.50, 0.40, m1, YELLOW),
+            plate(
                 "boom_upper",
                 (kx, kz),
                 (self.boom_length, 0.0),
                 0.45,
                 0.38,
                 self.boom_mass - m1,
-                _YELLOW,
+                YELLOW,
             ),
         ]
 
     def _arm(self) -> list[Part]:
         t, la = self.arm_tail, self.arm_length
         return [
-            _plate("arm_beam", (-t, 0.10), (la, 0.0), 0.38, 0.32, 0.85 * self.arm_mass, _YELLOW),
-            _plate(
-                "arm_knuckle", (-t, 0.10), (0.15, 0.30), 0.25, 0.34, 0.15 * self.arm_mass, _YELLOW
+            plate("arm_beam", (-t, 0.10), (la, 0.0), 0.38, 0.32, 0.85 * self.arm_mass, YELLOW),
+            plate(
+                "arm_knuckle", (-t, 0.10), (0.15, 0.30), 0.25, 0.34, 0.15 * self.arm_mass, YELLOW
             ),
         ]
 
@@ -377,7 +290,7 @@ class ExcavatorDesign:
         lengths = [math.dist(a, b) for a, b in zip(prof[:-1], prof[1:], strict=True)]
         shell = 0.7 * self.bucket_mass
         parts = [
-            _plate(f"bucket_shell_{i}", a, b, 0.03, w, shell * li / sum(lengths), _YELLOW)
+            plate(f"bucket_shell_{i}", a, b, 0.03, w, shell * li / sum(lengths), YELLOW)
             for i, (a, b, li) in enumerate(zip(prof[:-1], prof[1:], lengths, strict=True))
         ]
         cx, cz = self.payload_centroid()
@@ -390,7 +303,7 @@ class ExcavatorDesign:
                     (0.9 * self.bucket_tip_radius, 0.02, 0.8 * self.bucket_depth),
                     (cx, sign * (w / 2 - 0.01), cz),
                     side,
-                    _YELLOW,
+                    YELLOW,
                 )
             )
         parts.append(
@@ -400,7 +313,7 @@ class ExcavatorDesign:
                 (0.12, w, 0.04),
                 (self.bucket_tip_radius - 0.06, 0.0, 0.02),
                 0.1 * self.bucket_mass,
-                _STEEL,
+                STEEL,
             )
         )
         return parts
@@ -475,187 +388,6 @@ class ExcavatorDesign:
 DEFAULT_DESIGN = ExcavatorDesign()
 
 
-def _origin(xyz, rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, :3] = Part("", "sphere", (0.0,), (0, 0, 0), 0.0, _DARK, tuple(rpy)).rotation()
-    t[:3, 3] = xyz
-    return t
-
-
-def _round(x, nd=6):
-    return np.round(np.asarray(x, dtype=float), nd) + 0.0  # + 0.0 turns -0.0 into 0.0
-
-
-def _link(name: str, parts: list[Part]) -> yourdfpy.Link:
-    mass, com, inertia = combine(parts)
-    visuals, collisions = [], []
-    for p in parts:
-        if p.shape == "box":
-            geom = yourdfpy.Geometry(box=yourdfpy.Box(size=_round(p.size, 4)))
-        elif p.shape == "cylinder":
-            geom = yourdfpy.Geometry(
-                cylinder=yourdfpy.Cylinder(radius=round(p.size[0], 4), length=round(p.size[1], 4))
-            )
-        else:
-            geom = yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=round(p.size[0], 4)))
-        origin = _origin(_round(p.xyz, 4), _round(p.rpy, 6))
-        visuals.append(
-            yourdfpy.Visual(
-                name=p.name,
-                origin=origin,
-                geometry=geom,
-                material=yourdfpy.Material(
-                    name=f"{name}_{p.name}", color=yourdfpy.Color(rgba=np.array(p.rgba))
-                ),
-            )
-        )
-    inertial = yourdfpy.Inertial(
-        origin=_origin(_round(com)), mass=round(mass, 4), inertia=_round(inertia, 4)
-    )
-    return yourdfpy.Link(name=name, inertial=inertial, visuals=visuals, collisions=collisions)
-
-
-def robot(design: ExcavatorDesign = DEFAULT_DESIGN) -> yourdfpy.Robot:
-    """The yourdfpy robot of a design: the design card of DESIGN.md."""
-    parts = design.segment_parts()
-    links = [yourdfpy.Link(name="ground")] + [_link(n, p) for n, p in parts.items()]
-    joints = [
-        yourdfpy.Joint(
-            name="zero_joint",
-            type="floating",
-            parent="ground",
-            child="undercarriage",
-            origin=np.eye(4),
-        )
-    ]
-    for j in design.joints():
-        lo, hi = j["limits"]
-        jtype = "revolute"
-        joints.append(
-            yourdfpy.Joint(
-                name=j["name"],
-                type=jtype,
-                parent=j["parent"],
-                child=j["child"],
-                origin=_origin(_round(j["xyz"])),
-                axis=np.array(j["axis"]),
-                limit=yourdfpy.Limit(
-                    effort=j["effort"], velocity=j["speed"], lower=round(lo, 6), upper=round(hi, 6)
-                ),
-            )
-        )
-    for name, (parent, xyz) in design.fixed_frames().items():
-        links.append(yourdfpy.Link(name=name))
-        joints.append(
-            yourdfpy.Joint(
-                name=f"{name}_joint",
-                type="fixed",
-                parent=parent,
-                child=name,
-                origin=_origin(_round(xyz)),
-            )
-        )
-    return yourdfpy.Robot(name=design.name, links=links, joints=joints)
-
-
-def urdf_string(design: ExcavatorDesign = DEFAULT_DESIGN) -> str:
-    """The URDF text of a design (deterministic: same design, same bytes)."""
-    urdf = yourdfpy.URDF(robot=robot(design), build_scene_graph=False, load_meshes=False)
-    text = urdf.write_xml_string()
-    if isinstance(text, bytes):
-        text = text.decode()
-    header = (
-        f"<!-- Generated by excavator_pin.model.design from ExcavatorDesign(name={design.name!r})"
-        f"; total mass {design.total_mass:.1f} kg. Do not edit: regenerate with "
-        f"`python -m excavator_pin.model.design`. -->\n"
-    )
-    root = ElementTree.fromstring(text.encode())
-    ElementTree.indent(root, space="  ")
-    body = ElementTree.tostring(root, encoding="unicode")
-    body = re.sub(r"(?<![\d.])-0\.0(?![\d.])", "0.0", body)  # yourdfpy writes -0.0 pitches
-    return '<?xml version="1.0" encoding="utf-8"?>\n' + header + body + "\n"
-
-
-def write_urdf(path: str | Path, design: ExcavatorDesign = DEFAULT_DESIGN) -> Path:
-    """Write the design's URDF to ``path``; returns the path."""
-    path = Path(path)
-    path.write_text(urdf_string(design))
-    return path
-
-
-def _g(x: float) -> str:
-    return repr(float(x))
-
-
-def hydraulics_toml(design: ExcavatorDesign = DEFAULT_DESIGN) -> str:
-    """The hydraulic sidecar (``<name>.hydraulics.toml``) of a design: cylinders on the URDF's
-    mounting frames, swing drive, pump, undercarriage footprint. SI units throughout."""
-    lines = [
-        f"# Hydraulic drives and footprint of {design.name}.urdf (excavator_pin sidecar, "
-        f"format 1).",
-        "# Generated by excavator_pin.model.design; regenerate with "
-        "`python -m excavator_pin.model.design`.",
-        "# SI units: m, m², m³, Pa, m³/s. Numbers are estimates: see models/README.md.",
-        "format = 1",
-        "",
-        "[footprint]  # undercarriage frame: x forward, y left",
-        f"track_length = {_g(design.track_length)}      # overall track length [m]",
-        f"tumbler_distance = {_g(design.tumbler_distance)}  # idler to sprocket centres: "
-        f"front/rear tipping lines [m]",
-        f"track_gauge = {_g(design.track_gauge)}       # track centre to centre: side tipping "
-        f"lines [m]",
-        f"shoe_width = {_g(design.shoe_width)}        # [m]",
-        f"friction = {_g(design.track_friction)}          # track-ground friction coefficient "
-        f"(ISO 6015 slipping limit) [-]",
-        "",
-        "[pump]",
-        f"max_flow = {_g(design.pump_max_flow)}  # all main pumps together [m³/s]",
-        f"efficiency = {_g(design.pump_efficiency)}  # overall: hydraulic power / shaft power [-]",
-        "",
-        "[swing]",
-        f"displacement = {_g(design.swing_motor_displacement)}  # motor [m³/rev]",
-        f"gear_ratio = {_g(design.swing_gear_ratio)}  # motor turns per turn of the upper "
-        f"structure [-]",
-        f"mechanical_efficiency = {_g(design.swing_motor_efficiency[0])}",
-        f"volumetric_efficiency = {_g(design.swing_motor_efficiency[1])}",
-        f"relief_pressure = {_g(design.swing_relief_pressure)}  # [Pa]",
-    ]
-    cyls = {
-        "boom": (design.boom_cyl, "boom_cyl_base", "boom_cyl_rod"),
-        "arm": (design.arm_cyl, "arm_cyl_base", "arm_cyl_rod"),
-        "bucket": (design.bucket_cyl, "bucket_cyl_base", None),
-    }
-    for role, ((count, bore, rod, retracted, stroke), base, rod_frame) in cyls.items():
-        lines += ["", f"[cylinders.{role}]", f'base_frame = "{base}"']
-        if rod_frame:
-            lines.append(f'rod_frame = "{rod_frame}"')
-        lines += [
-            f"count = {int(count)}  # identical cylinders in parallel",
-            f"bore = {_g(bore)}  # [m]",
-            f"rod_diameter = {_g(rod)}  # [m]",
-            f"retracted_length = {_g(retracted)}  # pin to pin, fully retracted [m]",
-            f"stroke = {_g(stroke)}  # [m]",
-            f"relief_pressure = {_g(design.relief_pressure)}  # [Pa]",
-        ]
-    lines += [
-        "",
-        "[cylinders.bucket.linkage]  # the rod drives the common pin C of rocker and H-link",
-        'rocker_pin_frame = "bucket_rocker_pin"  # rocker pivot P, on the arm',
-        'link_pin_frame = "bucket_link_pin"  # H-link pin D, on the bucket',
-        f"rocker_length = {_g(design.bucket_rocker_length)}  # |C - P| [m]",
-        f"link_length = {_g(design.bucket_link_length)}  # |C - D| [m]",
-        "assembly = 1  # closure branch: sign of ((D - P) x (C - P)) . bucket axis",
-    ]
-    return "\n".join(lines) + "\n"
-
-
-def write_hydraulics(path: str | Path, design: ExcavatorDesign = DEFAULT_DESIGN) -> Path:
-    """Write the design's hydraulic sidecar to ``path``; returns the path."""
-    path = Path(path)
-    path.write_text(hydraulics_toml(design))
-    return path
-
-
 #: Every design shipped as a URDF in ``models/``: file stem → design.
 DESIGNS: dict[str, ExcavatorDesign] = {
     "excavator_16t": DEFAULT_DESIGN,
@@ -670,25 +402,7 @@ DESIGNS: dict[str, ExcavatorDesign] = {
 }
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Regenerate ``models/*.urdf`` (and the packaged default) from :data:`DESIGNS`."""
-    import argparse
+if __name__ == "__main__":  # `python -m excavator_pin.model.design` regenerates the models
+    from .urdf_writer import main
 
-    parser = argparse.ArgumentParser(
-        prog="python -m excavator_pin.model.design",
-        description="Regenerate the shipped URDFs from the designs.",
-    )
-    parser.add_argument("--models", default="models", help="folder for the URDFs [models]")
-    args = parser.parse_args(argv)
-    out = Path(args.models)
-    out.mkdir(parents=True, exist_ok=True)
-    for stem, design in DESIGNS.items():
-        print(write_urdf(out / f"{stem}.urdf", design))
-        print(write_hydraulics(out / f"{stem}.hydraulics.toml", design))
-    data = Path(__file__).parents[1] / "data"
-    print(write_urdf(data / "excavator_16t.urdf", DEFAULT_DESIGN))
-    print(write_hydraulics(data / "excavator_16t.hydraulics.toml", DEFAULT_DESIGN))
-
-
-if __name__ == "__main__":
     main()

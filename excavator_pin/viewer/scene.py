@@ -1,6 +1,6 @@
 """The excavator in a browser: meshcat scenes, cycle animations, self-contained HTML.
 
-:class:`Viewer` shows an :class:`~excavator_pin.model.loader.Excavator` through Pinocchio's
+:class:`Viewer` shows an :class:`~excavator_pin.model.excavator.Excavator` through Pinocchio's
 ``MeshcatVisualizer`` in a meshcat server of its own, seen from the side (x to the right, z up)
 so the whole machine is in the picture. :meth:`Viewer.show` draws a pose;
 :meth:`Viewer.animate` turns a :class:`~excavator_pin.cycle.dynamics.CycleResult` into a meshcat
@@ -60,9 +60,9 @@ import zmq
 from meshcat.visualizer import ViewerWindow
 
 from ..errors import ExcavatorPinError, ViewerError
-from ..model import kinematics
-from ..model.kinematics import Envelope
-from ..model.loader import Excavator
+from ..model import working_range
+from ..model.excavator import Excavator
+from ..model.working_range import Envelope
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..cycle.dynamics import CycleResult
@@ -446,7 +446,7 @@ class Viewer:
         where the envelope cannot be found, the circle the stretched chain sweeps about the
         boom pivot (an upper bound)."""
         try:
-            env = kinematics.envelope(self.excavator, swing)
+            env = working_range.envelope(self.excavator, swing)
             r, z = env.radius, env.height
         except (ExcavatorPinError, ValueError, ArithmeticError):
             exc = self.excavator
@@ -511,8 +511,8 @@ class Viewer:
         ``m_payload`` (the largest about fills the bucket). ``envelope``: the working-range
         boundary, drawn in the digging plane (the swing angle where |W| peaks; the first
         sample's if W is zero throughout): True computes it
-        (:func:`~excavator_pin.model.kinematics.envelope`), False leaves it out, or give an
-        :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the swing
+        (:func:`~excavator_pin.model.working_range.envelope`), False leaves it out, or give an
+        :class:`~excavator_pin.model.working_range.Envelope` or (M, 2) points (radius from the swing
         axis [m], height above ground [m]). ``colour_by``, one of :data:`COLOUR_BY`, colours each
         moving segment by |value| / peak |value| of its joint (swing → upper structure, boom,
         arm, bucket), pale yellow at 0 to dark red at the peak. The camera is set to frame the
@@ -575,7 +575,7 @@ class Viewer:
             k_peak = int(np.argmax(np.linalg.norm(W, axis=1))) if np.any(W) else 0
             swing = float(angles[idx[k_peak], 0])
             if envelope is True:
-                envelope = kinematics.envelope(exc, swing)
+                envelope = working_range.envelope(exc, swing)
             self.draw_envelope(envelope, swing)  # context: it may reach beyond the picture
         if colour_by is not None:
             full = np.asarray(getattr(result, colour_by), dtype=float)
@@ -626,7 +626,7 @@ class Viewer:
     def draw_envelope(self, envelope: Envelope | np.ndarray, swing: float = 0.0) -> np.ndarray:
         """Draw a working-range boundary in the vertical plane at swing angle ``swing`` [rad]
         about the world z axis (the swing axis): an
-        :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the
+        :class:`~excavator_pin.model.working_range.Envelope` or (M, 2) points (radius from the
         swing axis [m], height above ground [m]). Returns the line's world points (M, 3) [m]."""
         if isinstance(envelope, Envelope):
             envelope = np.column_stack([envelope.radius, envelope.height])

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import GridError
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model.excavator import JOINT_ROLES, Excavator
 
 __all__ = ["Grid", "PITCH_ROLES", "check_count"]
 

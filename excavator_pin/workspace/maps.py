@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.loader import JOINT_ROLES
+from ..model.excavator import JOINT_ROLES
 
 __all__ = ["MapAccumulator", "MomentMaps"]
 

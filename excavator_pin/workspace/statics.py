@@ -40,7 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import GridError
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model.excavator import JOINT_ROLES, Excavator
 from .loads import DiggingForce, TipLoad, WorldWrench, check_payload, check_tip_load
 
 __all__ = [

@@ -31,9 +31,9 @@ import numpy as np
 
 from .._repr import compact_repr
 from ..errors import GridError
-from ..model.kinematics import Envelope
-from ..model.kinematics import envelope as working_range
-from ..model.loader import JOINT_ROLES, Excavator
+from ..model.excavator import JOINT_ROLES, Excavator
+from ..model.working_range import Envelope
+from ..model.working_range import envelope as working_range
 from .grid import Grid, check_count
 from .loads import DiggingForce, TipLoad, WorldWrench, check_payload
 from .maps import MapAccumulator, MomentMaps
@@ -144,7 +144,7 @@ class WorkspaceResult:
     reach (largest tip radius, largest tip height, largest digging depth = −lowest tip
     height, largest radius with the tip at ground level ±cell/2 [m]).
     maps: :class:`MomentMaps` over the tip plane; envelope: the working-range envelope at
-    the first swing angle (:func:`excavator_pin.model.kinematics.envelope`: polygon and ISO 7135
+    the first swing angle (:func:`excavator_pin.model.working_range.envelope`: polygon and ISO 7135
     figures, for the joint limits).
     Per pose, only with keep_poses (else None): q [N×4, rad], tip [N×3, m], M_static [N×4,
     N·m], power [N×4, W], support [N×6].
@@ -265,7 +265,7 @@ class WorkspaceResult:
             "reach": per(self.reach, "m"),
             "maps": m.describe(),
             "envelope": {
-                "source": "excavator_pin.model.kinematics.envelope: the tip's working range "
+                "source": "excavator_pin.model.working_range.envelope: the tip's working range "
                 "for the joint limits, in the digging plane",
                 "swing_rad": self.envelope.swing,
                 **self.envelope.to_dict(),
