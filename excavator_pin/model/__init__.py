@@ -8,8 +8,9 @@ the segment table; :mod:`.urdf_checks`: the checks of a user's file; :mod:`.load
 ``load(path, roles)``) and the kinematics (:mod:`.kinematics`: tip pose, outer coordinates,
 inverse kinematics; :mod:`.working_range`: the working range and its ISO 7135 figures).
 
-May import: Pinocchio, yourdfpy, numpy and :mod:`excavator_pin.errors`. Nothing here imports
-the procedures (``cycle``, ``workspace``), the drives or the views.
+May import: Pinocchio, yourdfpy, numpy, contourpy (the working range's outline) and
+:mod:`excavator_pin.errors`. Nothing here imports the procedures (``cycle``, ``workspace``),
+the drives or the views.
 """
 
 from .excavator import DEFAULT_ROLES, FRAME_ROLES, JOINT_ROLES, Excavator, Segment

@@ -20,8 +20,8 @@ for every pose:
   ``atan2(c · z, c · f)`` with ``c = p_tip − p_O5``, in (−π, π]. −π/2 is a chord pointing
   straight down; the bucket's cutting edge makes a fixed, design-dependent angle with it.
 
-Inverse kinematics (and the working range, :mod:`.working_range`) assume a planar manipulator (boom,
-arm and bucket axes parallel and horizontal), as every backhoe excavator is.
+Inverse kinematics (and the working range, :mod:`.working_range`) assume a planar manipulator
+(boom, arm and bucket axes parallel and horizontal), as every backhoe excavator is.
 """
 
 from __future__ import annotations
