@@ -27,9 +27,10 @@ import numpy as np
 import pinocchio as pin
 
 import excavator_pin as ep
+from excavator_pin.workspace.grid import Grid
 from excavator_pin.workspace.loads import DiggingForce
 from excavator_pin.workspace.statics import static_moments_loop
-from excavator_pin.workspace.sweep import Grid, sweep
+from excavator_pin.workspace.sweep import sweep
 
 PAYLOAD = 1000.0  # kg, about a heaped 0.6 m³ bucket of soil
 TIP_LOAD = DiggingForce("bucket", 80e3)  # N

@@ -13,12 +13,9 @@ import pytest
 import excavator_pin as ep
 from excavator_pin.errors import GridError
 from excavator_pin.model.loader import default_model_path
+from excavator_pin.workspace.fast_statics import fast_path_unsupported
 from excavator_pin.workspace.loads import DiggingForce, WorldWrench
-from excavator_pin.workspace.statics import (
-    fast_path_unsupported,
-    static_moments,
-    static_moments_loop,
-)
+from excavator_pin.workspace.statics import static_moments, static_moments_loop
 
 RTOL = 1e-9  # relative to the largest magnitude of the compared array
 

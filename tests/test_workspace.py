@@ -11,9 +11,10 @@ from matplotlib.path import Path as PolyPath
 
 import excavator_pin as ep
 from excavator_pin.errors import GridError
+from excavator_pin.workspace.grid import Grid
 from excavator_pin.workspace.loads import DiggingForce, WorldWrench
 from excavator_pin.workspace.statics import static_moments_loop
-from excavator_pin.workspace.sweep import Grid, sweep
+from excavator_pin.workspace.sweep import sweep
 
 RTOL = 1e-9
 

@@ -1,8 +1,8 @@
 """The static stability margin of every pose of a sweep, mapped over the tip plane.
 
-Over a sweep (:class:`~excavator_pin.workspace.sweep.WorkspaceResult` with its per-pose arrays): the
-margin of each pose and the least margin per tip cell; ``add_sweep_stability`` writes them next
-to the sweep's outputs.
+Over a sweep (:class:`~excavator_pin.workspace.results.WorkspaceResult` with its per-pose
+arrays): the margin of each pose and the least margin per tip cell; ``add_sweep_stability``
+writes them next to the sweep's outputs.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import GridError
 from ..model import Excavator
-from ..workspace.statics import Chain, frames
+from ..workspace.fast_statics import Chain, frames
 from .cycle_drives import sidecar_hydraulics
 from .stability import stability_margin
 
