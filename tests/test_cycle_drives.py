@@ -22,7 +22,8 @@ from excavator_pin.drives.cycle_drives import (
     cycle_summary,
     drive_columns,
 )
-from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
+from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states
+from excavator_pin.drives.sidecar import load_hydraulics
 from excavator_pin.drives.stability import stability
 from excavator_pin.drives.stability_map import add_sweep_stability, stability_map
 from excavator_pin.errors import GridError

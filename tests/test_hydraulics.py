@@ -11,15 +11,14 @@ import pytest
 from conftest import DEFAULT_URDF, MODELS, USER_ROLES
 
 import excavator_pin
-from excavator_pin.drives.hydraulics import (
-    CYLINDER_ROLES,
-    drive_states,
+from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states
+from excavator_pin.drives.linkage import DirectCylinder, FourBarCylinder
+from excavator_pin.drives.sidecar import (
     hydraulics_from_mapping,
     load_hydraulics,
     sidecar_path,
     tomllib,
 )
-from excavator_pin.drives.linkage import DirectCylinder, FourBarCylinder
 from excavator_pin.errors import HydraulicsError
 from excavator_pin.model import design
 from excavator_pin.model.loader import JOINT_ROLES, default_model_path

@@ -9,7 +9,7 @@ import pytest
 from conftest import DEFAULT_URDF, USER_ROLES, make_massless_beyond
 
 import excavator_pin
-from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states, load_hydraulics
+from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states
 from excavator_pin.drives.iso6015 import iso6015, max_radius_bucket_angle
 from excavator_pin.drives.iso10567 import (
     HYDRAULIC_FACTOR,
@@ -17,6 +17,7 @@ from excavator_pin.drives.iso10567 import (
     lift_capacity,
     load_point_pose,
 )
+from excavator_pin.drives.sidecar import load_hydraulics
 from excavator_pin.drives.stability import support_moments
 from excavator_pin.errors import GridError, HydraulicsError
 from excavator_pin.model.loader import JOINT_ROLES
@@ -162,7 +163,7 @@ def test_iso6015_on_a_users_urdf_matches(exc, hyd, tmp_path):
 
     from conftest import make_user_urdf
 
-    from excavator_pin.drives.hydraulics import sidecar_path
+    from excavator_pin.drives.sidecar import sidecar_path
 
     urdf = make_user_urdf(tmp_path / "user.urdf", flip_boom=True)
     shutil.copy(DEFAULT_URDF.with_name("excavator_16t.hydraulics.toml"), sidecar_path(urdf))

@@ -8,8 +8,8 @@ import pytest
 from conftest import DEFAULT_URDF, make_massless_beyond
 
 import excavator_pin
-from excavator_pin.drives.hydraulics import load_hydraulics
 from excavator_pin.drives.iso6015 import linear_limit
+from excavator_pin.drives.sidecar import load_hydraulics
 from excavator_pin.drives.stability import (
     TIPPING_LINES,
     Footprint,

@@ -19,9 +19,9 @@ from ..drives.figures import (
     lift_chart_figure,
     lift_map_figure,
 )
-from ..drives.hydraulics import load_hydraulics
 from ..drives.iso6015 import iso6015
 from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
+from ..drives.sidecar import load_hydraulics
 from ..drives.stability import segment_masses
 from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES

@@ -1,7 +1,8 @@
 """The drives and the ratings: what the cylinders, the swing motor and the pump must do.
 
 :mod:`.linkage` (cylinder lengths and levers, direct and four-bar), :mod:`.hydraulics` (the
-URDF's hydraulic sidecar and the drive states: forces, pressures, flows), :mod:`.stability`
+cylinders, swing drive and pump, and the drive states: forces, pressures, flows),
+:mod:`.sidecar` (the URDF's hydraulic sidecar, read and checked), :mod:`.stability`
 (tipping lines and the margin of the support reaction), :mod:`.iso6015` (digging forces),
 :mod:`.iso10567` (lift capacity), :mod:`.cycle_drives` and :mod:`.stability_map` (the drives
 added to a cycle's and a sweep's outputs) and :mod:`.figures` (the rating figures).
@@ -10,9 +11,10 @@ May import: :mod:`excavator_pin.model`, :mod:`excavator_pin.cycle`,
 :mod:`excavator_pin.workspace`. The procedures never import the drives.
 """
 
-from .hydraulics import DriveStates, Hydraulics, drive_states, load_hydraulics
+from .hydraulics import DriveStates, Hydraulics, drive_states
 from .iso6015 import ToolForce, iso6015
 from .iso10567 import LiftCapacity, lift_capacity
+from .sidecar import load_hydraulics
 from .stability import Footprint, StabilityResult, stability
 
 __all__ = [

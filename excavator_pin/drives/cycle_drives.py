@@ -6,7 +6,7 @@ Over a cycle (:class:`~excavator_pin.cycle.dynamics.CycleResult`): the cylinder 
   (``F_cyl_J, p_cyl_J, Q_cyl_J`` for J = boom, arm, bucket, then ``stability_margin_m`` and the
   rest), summary.json keys (pump power, peaks, flags, the least stability margin) and figures;
 
-The hydraulic parameters come from the URDF's sidecar (:func:`~.hydraulics.load_hydraulics`);
+The hydraulic parameters come from the URDF's sidecar (:func:`~.sidecar.load_hydraulics`);
 a URDF without one gets no such columns, and the summary says why.
 """
 
@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ..model.loader import Excavator
-from .hydraulics import DriveStates, Hydraulics, drive_states, load_hydraulics, sidecar_path
+from .hydraulics import DriveStates, Hydraulics, drive_states
+from .sidecar import load_hydraulics, sidecar_path
 from .stability import StabilityResult, stability
 
 __all__ = [

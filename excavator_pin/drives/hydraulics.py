@@ -23,7 +23,8 @@ drives, each at its own pressure (an ideal load-sensing supply: a lower bound); 
 divides by the pump's overall efficiency.
 
 The parameters live in a sidecar TOML next to the URDF, ``<stem>.hydraulics.toml`` (format
-in ``models/README.md``); :func:`load_hydraulics` finds it from the URDF's path.
+in ``models/README.md``); :func:`~.sidecar.load_hydraulics` (:mod:`.sidecar`) finds it from the
+URDF's path, checks it and builds :class:`Hydraulics`.
 """
 
 from __future__ import annotations
@@ -31,21 +32,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import pinocchio as pin
 
 from ..errors import HydraulicsError
 from ..model.loader import JOINT_ROLES, Excavator
-from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
+from .linkage import CylinderGeometry
 from .stability import Footprint
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 __all__ = [
     "CYLINDER_ROLES",
@@ -55,35 +49,9 @@ __all__ = [
     "Pump",
     "SwingDrive",
     "drive_states",
-    "hydraulics_from_mapping",
-    "load_hydraulics",
-    "sidecar_path",
 ]
 
 CYLINDER_ROLES = ("boom", "arm", "bucket")
-SIDECAR_SUFFIX = ".hydraulics.toml"
-_TOP_KEYS = ("format", "footprint", "pump", "swing", "cylinders")
-_FOOTPRINT_KEYS = ("track_length", "tumbler_distance", "track_gauge", "shoe_width", "friction")
-_PUMP_KEYS = ("max_flow", "efficiency")
-_SWING_KEYS = (
-    "displacement",
-    "gear_ratio",
-    "mechanical_efficiency",
-    "volumetric_efficiency",
-    "relief_pressure",
-)
-_CYL_KEYS = (
-    "base_frame",
-    "rod_frame",
-    "linkage",
-    "count",
-    "bore",
-    "rod_diameter",
-    "retracted_length",
-    "stroke",
-    "relief_pressure",
-)
-_LINKAGE_KEYS = ("rocker_pin_frame", "link_pin_frame", "rocker_length", "link_length", "assembly")
 
 
 @dataclass(frozen=True)
@@ -235,266 +203,6 @@ class Hydraulics:
                     f"near θ = {theta[i]:+.3f} rad"
                 )
         return problems
-
-
-# -- sidecar ----------------------------------------------------------------------------------
-def sidecar_path(urdf_path: str | Path) -> Path:
-    """Where the hydraulic sidecar of a URDF lives: ``<folder>/<stem>.hydraulics.toml``."""
-    p = Path(urdf_path)
-    return p.with_name(p.stem + SIDECAR_SUFFIX)
-
-
-def load_hydraulics(exc: Excavator, path: str | Path | None = None) -> Hydraulics:
-    """Read the hydraulic sidecar of a loaded excavator (default: next to its URDF)."""
-    if path is None:
-        if exc.path is None:
-            raise HydraulicsError("the model has no file path; give the hydraulic sidecar path")
-        path = sidecar_path(exc.path)
-    path = Path(path)
-    if not path.is_file():
-        raise HydraulicsError(
-            f"hydraulic sidecar not found: {path} (expected next to the URDF "
-            f"as <stem>{SIDECAR_SUFFIX}; format in models/README.md)"
-        )
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise HydraulicsError(f"{path} is not valid TOML: {err}") from None
-    return hydraulics_from_mapping(exc, data, source=str(path))
-
-
-def _reject_unknown(table: Mapping, keys: tuple[str, ...], where: str) -> None:
-    unknown = [k for k in table if k not in keys]
-    if unknown:
-        raise HydraulicsError(f"{where} {', '.join(unknown)}; valid keys: {', '.join(keys)}")
-
-
-def _table(
-    data: Mapping, name: str, keys: tuple[str, ...], src: str, optional: tuple[str, ...] = ()
-) -> Mapping:
-    table = data.get(name) if isinstance(data, Mapping) else None
-    if not isinstance(table, Mapping):
-        raise HydraulicsError(f"{src}: missing table [{name}] (keys: {', '.join(keys)})")
-    _reject_unknown(table, keys, f"{src}: [{name}] has unknown key(s)")
-    missing = [k for k in keys if k not in table and k not in optional]
-    if missing:
-        raise HydraulicsError(f"{src}: [{name}] lacks {', '.join(missing)}")
-    return table
-
-
-def _number(
-    table: Mapping,
-    name: str,
-    key: str,
-    src: str,
-    *,
-    lo: float = 0.0,
-    hi: float = math.inf,
-    lo_open: bool = True,
-) -> float:
-    v = table[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise HydraulicsError(f"{src}: [{name}] {key} = {v!r} is not a finite number")
-    if (v <= lo if lo_open else v < lo) or v > hi:
-        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-        raise HydraulicsError(f"{src}: [{name}] {key} = {v!r} is outside {rng}")
-    return float(v)
-
-
-def _frame(exc: Excavator, name: str, key: str, value, src: str) -> int:
-    model = exc.model
-    if not isinstance(value, str) or not model.existFrame(value):
-        frames = sorted(
-            {
-                f.name
-                for f in model.frames
-                if f.type in (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT)
-            }
-        )
-        raise HydraulicsError(
-            f"{src}: [{name}] {key} = {value!r} is not a frame of the URDF; "
-            f"its frames: {', '.join(frames)}"
-        )
-    return model.getFrameId(value)
-
-
-def _joint_frame_point(
-    exc: Excavator, fid: int, jid: int, side: str, name: str, key: str, src: str
-) -> np.ndarray:
-    """A fixed frame's position [m] in the joint frame of ``jid`` (at θ = 0)."""
-    model = exc.model
-    frame = model.frames[fid]
-    want = model.parents[jid] if side == "parent" else jid
-    if frame.parentJoint != want:
-        raise HydraulicsError(
-            f"{src}: [{name}] {key} = {frame.name!r} is on joint "
-            f"{model.names[frame.parentJoint]!r}'s body, but must be fixed to the "
-            f"{'parent' if side == 'parent' else 'child'} side of joint {model.names[jid]!r} "
-            f"(the {'body before' if side == 'parent' else 'body it moves'})"
-        )
-    p = np.array(frame.placement.translation)
-    if side == "parent":
-        return np.array(model.jointPlacements[jid].actInv(p))
-    return p
-
-
-def _joint_axis(exc: Excavator, jid: int) -> np.ndarray:
-    model = exc.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    axis = np.asarray(data.joints[jid].S).reshape(6, -1)[3:6, 0].copy()
-    return axis / np.linalg.norm(axis)
-
-
-def _cylinder(exc: Excavator, role: str, table: Mapping, src: str) -> Cylinder:
-    name = f"cylinders.{role}"
-    t = _table({name: table}, name, _CYL_KEYS, src, optional=("rod_frame", "linkage"))
-    if ("rod_frame" in t) == ("linkage" in t):
-        raise HydraulicsError(
-            f"{src}: [{name}] needs exactly one of rod_frame (a cylinder "
-            f"between two links) or [{name}.linkage] (through a four-bar)"
-        )
-    jid = exc.joint_ids[JOINT_ROLES.index(role)]
-    axis = _joint_axis(exc, jid)
-    count = t["count"]
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise HydraulicsError(f"{src}: [{name}] count = {count!r} must be an integer >= 1")
-    bore = _number(t, name, "bore", src, hi=2.0)
-    rod = _number(t, name, "rod_diameter", src, hi=2.0)
-    if rod >= bore:
-        raise HydraulicsError(f"{src}: [{name}] rod_diameter = {rod} m must be < bore = {bore} m")
-    retracted = _number(t, name, "retracted_length", src, hi=50.0)
-    stroke = _number(t, name, "stroke", src, hi=50.0)
-    if stroke >= retracted:
-        raise HydraulicsError(
-            f"{src}: [{name}] stroke = {stroke} m must be < retracted_length "
-            f"= {retracted} m (a cylinder is longer closed than its stroke)"
-        )
-    relief = _number(t, name, "relief_pressure", src, hi=1e9)
-    base = _joint_frame_point(
-        exc,
-        _frame(exc, name, "base_frame", t["base_frame"], src),
-        jid,
-        "parent",
-        name,
-        "base_frame",
-        src,
-    )
-    linkage = None
-    if "rod_frame" in t:
-        rod_p = _joint_frame_point(
-            exc,
-            _frame(exc, name, "rod_frame", t["rod_frame"], src),
-            jid,
-            "child",
-            name,
-            "rod_frame",
-            src,
-        )
-        geometry: CylinderGeometry = DirectCylinder(axis=axis, base=base, rod=rod_p)
-    else:
-        lname = f"{name}.linkage"
-        lk = _table({lname: t["linkage"]}, lname, _LINKAGE_KEYS, src)
-        pp = _joint_frame_point(
-            exc,
-            _frame(exc, lname, "rocker_pin_frame", lk["rocker_pin_frame"], src),
-            jid,
-            "parent",
-            lname,
-            "rocker_pin_frame",
-            src,
-        )
-        dp = _joint_frame_point(
-            exc,
-            _frame(exc, lname, "link_pin_frame", lk["link_pin_frame"], src),
-            jid,
-            "child",
-            lname,
-            "link_pin_frame",
-            src,
-        )
-        if lk["assembly"] not in (1, -1) or isinstance(lk["assembly"], bool):
-            raise HydraulicsError(
-                f"{src}: [{lname}] assembly = {lk['assembly']!r}; valid: 1 "
-                f"or -1 (sign of ((D − P) × (C − P))·axis)"
-            )
-        geometry = FourBarCylinder(
-            axis=axis,
-            base=base,
-            rocker_pin=pp,
-            link_pin=dp,
-            rocker=_number(lk, lname, "rocker_length", src, hi=50.0),
-            link=_number(lk, lname, "link_length", src, hi=50.0),
-            assembly=int(lk["assembly"]),
-        )
-        linkage = dict(lk)
-    return Cylinder(
-        role=role,
-        base_frame=t["base_frame"],
-        rod_frame=t.get("rod_frame"),
-        linkage=linkage,
-        count=count,
-        bore=bore,
-        rod_diameter=rod,
-        retracted_length=retracted,
-        stroke=stroke,
-        relief_pressure=relief,
-        geometry=geometry,
-    )
-
-
-def hydraulics_from_mapping(
-    exc: Excavator, data: Mapping, source: str = "<hydraulics>"
-) -> Hydraulics:
-    """Build :class:`Hydraulics` from a parsed sidecar (the TOML's tables as a mapping)."""
-    src = source
-    if not isinstance(data, Mapping):
-        raise HydraulicsError(f"{src}: expected a table of tables, got {type(data).__name__}")
-    _reject_unknown(data, _TOP_KEYS, f"{src}: unknown top-level key(s)")
-    if data.get("format", 1) != 1:
-        raise HydraulicsError(f"{src}: format = {data['format']!r}; this version reads format 1")
-    fp = _table(data, "footprint", _FOOTPRINT_KEYS, src)
-    nums = {
-        k: _number(fp, "footprint", k, src, hi=100.0 if k != "friction" else 5.0)
-        for k in _FOOTPRINT_KEYS
-    }
-    if nums["tumbler_distance"] > nums["track_length"]:
-        raise HydraulicsError(
-            f"{src}: [footprint] tumbler_distance = "
-            f"{nums['tumbler_distance']} m exceeds track_length = "
-            f"{nums['track_length']} m"
-        )
-    footprint = Footprint(**nums)
-    pu = _table(data, "pump", _PUMP_KEYS, src)
-    pump = Pump(
-        max_flow=_number(pu, "pump", "max_flow", src, hi=10.0),
-        efficiency=_number(pu, "pump", "efficiency", src, hi=1.0),
-    )
-    sw = _table(data, "swing", _SWING_KEYS, src)
-    swing = SwingDrive(
-        displacement=_number(sw, "swing", "displacement", src, hi=1.0),
-        gear_ratio=_number(sw, "swing", "gear_ratio", src, hi=1e5),
-        mechanical_efficiency=_number(sw, "swing", "mechanical_efficiency", src, hi=1.0),
-        volumetric_efficiency=_number(sw, "swing", "volumetric_efficiency", src, hi=1.0),
-        relief_pressure=_number(sw, "swing", "relief_pressure", src, hi=1e9),
-    )
-    cyls = data.get("cylinders")
-    if not isinstance(cyls, Mapping):
-        raise HydraulicsError(
-            f"{src}: missing tables [cylinders.boom], [cylinders.arm], [cylinders.bucket]"
-        )
-    bad = [k for k in cyls if k not in CYLINDER_ROLES]
-    if bad:
-        raise HydraulicsError(
-            f"{src}: unknown cylinder role(s) {', '.join(bad)}; valid: {', '.join(CYLINDER_ROLES)}"
-        )
-    missing = [r for r in CYLINDER_ROLES if r not in cyls]
-    if missing:
-        raise HydraulicsError(
-            f"{src}: missing table(s) {', '.join(f'[cylinders.{r}]' for r in missing)}"
-        )
-    cylinders = {r: _cylinder(exc, r, cyls[r], src) for r in CYLINDER_ROLES}
-    return Hydraulics(cylinders=cylinders, swing=swing, pump=pump, footprint=footprint, source=src)
 
 
 # -- states over a cycle or a set of poses ---------------------------------------------------
