@@ -1,14 +1,16 @@
-"""Benchmark: simulate() on a 20 s cycle at 1 kHz against a bare loop of pin.rnea.
+"""Benchmark: cycle.simulate() on a 20 s cycle at 1 kHz against a bare loop of pin.rnea.
 
 Both are measured side by side in one run, interleaved, best of several repetitions:
 
-- ``simulate()``: the whole time-dynamic simulation of a 20 s digging cycle sampled at 1 kHz
-  (20,001 samples) with the digging resistance and the growing payload — trajectory planning
-  (inverse kinematics of the key poses, the dig-depth solve), static and dynamic driving
-  moments, joint reactions, support wrench, energies and the summary;
+- ``simulate()`` (:func:`excavator_pin.cycle.simulate`): the whole time-dynamic simulation
+  of a 20 s digging cycle sampled at 1 kHz (20,001 samples) with the digging resistance and
+  the growing payload — trajectory planning (inverse kinematics of the key poses, the
+  dig-depth solve), static and dynamic driving moments, joint reactions, support wrench,
+  energies and the summary;
 - the bare loop: ``pin.rnea(model, data, q, v, a)`` over the same 20,001 states, no external
   forces, no payload, nothing else (the floor any per-sample Python loop starts from);
-- for reference, ``pin.rneaInParallel`` on the same states, one batched call.
+- for reference, ``pin.rneaInParallel`` on the same states, one batched call, and
+  :func:`excavator_pin.simulate`, which adds the drives (cylinders, pump, stability).
 
 Run: ``.venv/bin/python benchmarks/bench_cycle.py``. The first ``simulate()`` call also
 computes the model's working-range envelope (cached per model) and is reported apart.
@@ -22,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 import excavator_pin as ep
+from excavator_pin.cycle import simulate
 from excavator_pin.cycle.dynamics import simulate_trajectory
 
 
@@ -38,7 +41,7 @@ def main(repeat: int = 7) -> None:
     exc = ep.load()
     task = ep.load_task().replace(cycle_time=20.0)
     t0 = time.perf_counter()
-    result = ep.simulate(exc, task)
+    result = simulate(exc, task)
     cold = time.perf_counter() - t0
     n = len(result.t)
     model, data = exc.model, exc.model.createData()
@@ -58,13 +61,14 @@ def main(repeat: int = 7) -> None:
     def parallel():
         pin.rneaInParallel(threads, pool, Qt, Vt, At, tau)
 
-    timings = {"simulate": [], "loop": [], "parallel": [], "trajectory": [], "dynamics": []}
+    timings = {k: [] for k in ("simulate", "loop", "parallel", "trajectory", "dynamics", "drives")}
     for _ in range(repeat):  # interleaved, so both see the same machine load
-        timings["simulate"].append(best(lambda: ep.simulate(exc, task), 1))
+        timings["simulate"].append(best(lambda: simulate(exc, task), 1))
         timings["loop"].append(best(bare_loop, 1))
         timings["parallel"].append(best(parallel, 1))
         timings["trajectory"].append(best(lambda: ep.trajectory(exc, task), 1))
         timings["dynamics"].append(best(lambda: simulate_trajectory(exc, result.trajectory), 1))
+        timings["drives"].append(best(lambda: ep.simulate(exc, task), 1))
     b = {k: min(v) for k, v in timings.items()}
     print(
         f"cycle: {task.cycle_seconds:g} s at {task.rate:g} Hz = {n} samples, resistance "
@@ -79,6 +83,7 @@ def main(repeat: int = 7) -> None:
         ("bare loop of pin.rnea", b["loop"]),
         (f"pin.rneaInParallel ({threads} threads)", b["parallel"]),
         ("simulate(), first call (+ envelope)", cold),
+        ("excavator_pin.simulate() (+ drives)", b["drives"]),
     ]
     for name, sec in rows:
         print(f"{name:34s}{sec * 1e3:10.1f}{sec / n * 1e6:17.2f}{sec / b['loop']:13.2f}")

@@ -8,7 +8,6 @@ from .cycle import (
     Task,
     compare_characters,
     load_task,
-    simulate,
     trajectory,
 )
 from .drives import (
@@ -43,6 +42,7 @@ from .model import (
     outer_coordinates,
     tip_position,
 )
+from .simulation import simulate
 from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
 
 __version__ = "0.1.0"

@@ -18,7 +18,7 @@ cannot reach the task's targets gets rows with ``reachable`` False, ``status`` "
 the reason in ``message`` and NaN figures; it is not an error. The figures (:func:`figures`)
 overlay the models' moments and powers over the cycle, their peaks and energies, and their
 working ranges with the task's targets. Every number comes from the cycle results
-(:class:`~excavator_pin.cycle.dynamics.CycleSummary`); nothing is recomputed here.
+(:class:`~excavator_pin.cycle.results.CycleSummary`); nothing is recomputed here.
 """
 
 from __future__ import annotations
@@ -33,8 +33,10 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from .cycle.dynamics import CycleResult, simulate
-from .cycle.task import Task, load_task
+from .cycle.dynamics import simulate
+from .cycle.results import CycleResult
+from .cycle.task import Task
+from .cycle.task_file import load_task
 from .errors import ExcavatorModelError, TaskError, UnreachableError
 from .model import kinematics
 from .model.loader import JOINT_ROLES, Excavator, load

@@ -16,7 +16,7 @@ import pytest
 from PIL import Image
 
 import excavator_pin
-from excavator_pin.cycle.dynamics import simulate
+from excavator_pin.cycle import simulate
 from excavator_pin.viewer.scene import Viewer
 
 DRAWN = 0.02  # share of pixels that must change when the model is drawn

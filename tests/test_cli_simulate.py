@@ -13,7 +13,7 @@ import pytest
 from user_models import ROLES, flipped_urdf
 
 from excavator_pin.cli import main
-from excavator_pin.cycle.dynamics import CYCLE_COLUMNS
+from excavator_pin.cycle.results import CYCLE_COLUMNS
 
 REPO = Path(__file__).resolve().parents[1]
 MODEL = REPO / "models" / "excavator_16t.urdf"

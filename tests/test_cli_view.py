@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from test_viewer import alive, commands, servers_of, tracks
 
-from excavator_pin.cycle.task import default_task_path
+from excavator_pin.cycle.task_file import default_task_path
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def test_html_holds_the_tasks_cycle_animated(short_task, tmp_path):
     cmds = commands(out.read_text())
     tr = tracks(cmds)
     keys = tr[("/meshcat/excavator/visuals/boom_link_0", ".position")]["keys"]
-    from excavator_pin.cycle.task import load_task
+    from excavator_pin.cycle.task_file import load_task
 
     cycle_s = load_task(short_task).cycle_seconds
     assert len(keys) == int(np.floor(cycle_s * 20 + 1e-9)) + 1

@@ -15,8 +15,8 @@ from matplotlib.figure import Figure
 
 import excavator_pin
 from excavator_pin.compare import COLUMNS, EXTRA_COLUMNS, compare, figures, run_models, save
-from excavator_pin.cycle.dynamics import simulate
-from excavator_pin.cycle.task import load_task
+from excavator_pin.cycle import simulate
+from excavator_pin.cycle.task_file import load_task
 from excavator_pin.errors import ExcavatorModelError, TaskError
 from excavator_pin.model.design import DEFAULT_DESIGN, write_urdf
 

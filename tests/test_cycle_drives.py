@@ -14,8 +14,8 @@ from conftest import DEFAULT_URDF
 
 import excavator_pin
 from excavator_pin.cli import main
-from excavator_pin.cycle.dynamics import CYCLE_COLUMNS
-from excavator_pin.cycle.task import load_task
+from excavator_pin.cycle.results import CYCLE_COLUMNS
+from excavator_pin.cycle.task_file import load_task
 from excavator_pin.drives.cycle_drives import (
     cycle_columns,
     cycle_drives,

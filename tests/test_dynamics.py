@@ -11,7 +11,8 @@ import pytest
 from user_models import ROLES, VARIED, flipped_urdf
 
 import excavator_pin as ep
-from excavator_pin.cycle.dynamics import CYCLE_COLUMNS, cycle_table
+from excavator_pin.cycle import simulate  # the cycle alone (ep.simulate adds the drives)
+from excavator_pin.cycle.results import CYCLE_COLUMNS, cycle_table
 from excavator_pin.model.design import write_urdf
 
 #: cycle.csv columns as the issue writes them (J = swing, boom, arm, bucket)
@@ -39,7 +40,7 @@ def task():
 
 @pytest.fixture(scope="module")
 def result(exc, task):
-    return ep.simulate(exc, task)
+    return simulate(exc, task)
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +128,7 @@ def test_fast_path_equals_pinocchio_default(exc, result):
 
 
 def test_fast_path_equals_pinocchio_user_model(flipped, task):
-    r = ep.simulate(flipped, task)
+    r = simulate(flipped, task)
     _check_against_pinocchio(flipped, r, 331)
 
 
@@ -144,14 +145,14 @@ def test_fast_path_equals_pinocchio_varied_bucket_digging(varied, task):
         phases={**task.phases, "digging": {"bucket": ep.cycle.task.Phase(0.0, 0.31)}},
         soil=replace(task.soil, normal_ratio=0.3, moment_arm=0.5),
     )
-    r = ep.simulate(varied, t)
+    r = simulate(varied, t)
     assert np.abs(r.Mw).max() > 0 and r.h.max() > 0
     _check_against_pinocchio(varied, r, 331)
 
 
 def test_user_model_is_the_same_machine(exc, flipped, result, task):
     """Reversed axes and a continuous swing: same physics, boom/arm/bucket signs flipped."""
-    r = ep.simulate(flipped, task)
+    r = simulate(flipped, task)
     sign = np.array([1.0, -1.0, -1.0, -1.0])
     scale = np.abs(result.M_dynamic).max()
     np.testing.assert_allclose(r.q, result.q * sign, atol=1e-8)
@@ -166,7 +167,7 @@ def test_foundation_user_urdf_flipped_boom(exc, result, task, tmp_path):
     from conftest import USER_ROLES, make_user_urdf
 
     user = ep.load(make_user_urdf(tmp_path / "user.urdf", flip_boom=True), USER_ROLES)
-    r = ep.simulate(user, task)
+    r = simulate(user, task)
     sign = np.array([1.0, -1.0, 1.0, 1.0])
     np.testing.assert_allclose(r.q, result.q * sign, atol=1e-8)
     np.testing.assert_allclose(
@@ -203,7 +204,7 @@ def test_energy_balance_whole_cycle_constant_payload(exc, task, profile):
     t = task.replace(
         soil=replace(task.soil, payload=1000.0, normal_ratio=0.2, moment_arm=0.3), profile=profile
     )
-    r = ep.simulate(exc, t)
+    r = simulate(exc, t)
     assert np.all(r.m_payload == 1000.0)
     every = np.ones(len(r.t), bool)
     supplied = _integral(r.P.sum(axis=1), r.t)
@@ -233,7 +234,7 @@ def test_quasi_static_limit(exc, task, result):
     """Stretched ×100 in time (same samples): the dynamic part θ̇, θ̈ terms shrinks ×10⁻⁴
     exactly — the inertial and Coriolis terms are quadratic in 1/time — and dynamic → static."""
     slow = task.replace(cycle_time=task.cycle_seconds * 100, rate=task.rate / 100)
-    rs = ep.simulate(exc, slow)
+    rs = simulate(exc, slow)
     assert len(rs.t) == len(result.t)
     np.testing.assert_allclose(rs.q, result.q, atol=1e-12)
     np.testing.assert_allclose(
@@ -287,7 +288,7 @@ def test_dataframe_has_exactly_the_contract_columns(result):
 
 def test_simulate_takes_a_task_file_path_and_rejects_other_types():
     import excavator_pin as ep
-    from excavator_pin.cycle.task import default_task_path
+    from excavator_pin.cycle.task_file import default_task_path
     from excavator_pin.errors import TaskError
 
     exc = ep.load()
@@ -299,7 +300,7 @@ def test_simulate_takes_a_task_file_path_and_rejects_other_types():
 
 
 def test_result_repr_is_short_and_shows_shapes():
-    res = ep.simulate(ep.load())
+    res = simulate(ep.load())
     text = repr(res)
     assert len(text) < 3000
     assert f"M_dynamic=array({len(res.t)}, 4)" in text

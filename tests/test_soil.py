@@ -22,7 +22,7 @@ def exc():
 
 @pytest.fixture(scope="module")
 def result(exc):
-    return ep.simulate(exc)
+    return ep.cycle.simulate(exc)
 
 
 def _run(soil, tip, vel, *, omega=None, t=None, surface=0.0):
@@ -165,7 +165,7 @@ def test_payload_grows_is_carried_and_dumped(result):
 @pytest.mark.parametrize("depth, status", [(0.45, "overfilled"), (0.2, "underfilled")])
 def test_fill_check_flags(exc, depth, status):
     task = ep.load_task()
-    res = ep.simulate(exc, task.replace(dig=replace(task.dig, depth=depth)))
+    res = ep.cycle.simulate(exc, task.replace(dig=replace(task.dig, depth=depth)))
     assert res.summary.cut["fill_check"] == status
     assert any(status in w for w in res.summary.warnings)
     # an overfilled bucket carries its heaped volume; the rest spills

@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 import excavator_pin as ep
+from excavator_pin.cycle import joint_trajectory as jt
 from excavator_pin.cycle import task as tk
+from excavator_pin.cycle import task_file as tf
 from excavator_pin.cycle.profiles import progress
 from excavator_pin.model import kinematics as kin
 
@@ -31,12 +33,12 @@ def exc():
 
 @pytest.fixture(scope="module")
 def task():
-    return tk.load_task()
+    return tf.load_task()
 
 
 @pytest.fixture(scope="module")
 def traj(exc, task):
-    return tk.trajectory(exc, task)
+    return jt.trajectory(exc, task)
 
 
 def raw():
@@ -120,7 +122,7 @@ def test_default_task_is_a_16t_truck_loading_cycle(task):
 def test_packaged_task_is_the_repository_one():
     assert (
         REPO / "tasks" / "default_cycle.toml"
-    ).read_bytes() == tk.default_task_path().read_bytes()
+    ).read_bytes() == tf.default_task_path().read_bytes()
 
 
 def test_trajectory_derivatives_are_exact(traj):
@@ -206,7 +208,7 @@ def test_bucket_only_digging(exc, task):
         ),
         phases={**task.phases, "digging": {"bucket": tk.Phase(0.0, 0.31)}},
     )
-    tr = tk.trajectory(exc, t2)
+    tr = jt.trajectory(exc, t2)
     dig = tr.mask("digging")
     assert np.ptp(tr.q[dig, :3], axis=0).max() == 0.0  # only the bucket moves
     tip = kin.tip_position(exc, tr.q[dig])
@@ -226,11 +228,11 @@ def test_productivity_gives_the_cycle_time(task):
 
 
 def test_compare_characters_one_call(exc, task):
-    out = tk.compare_characters(exc, task)
-    assert list(out) == [c.name for c in tk.DEFAULT_CHARACTERS]
-    for c, tr in zip(tk.DEFAULT_CHARACTERS, out.values(), strict=True):
+    out = jt.compare_characters(exc, task)
+    assert list(out) == [c.name for c in jt.DEFAULT_CHARACTERS]
+    for c, tr in zip(jt.DEFAULT_CHARACTERS, out.values(), strict=True):
         assert tr.profile == c.profile
-        np.testing.assert_allclose(tr.q[0], out[tk.DEFAULT_CHARACTERS[0].name].q[0])
+        np.testing.assert_allclose(tr.q[0], out[jt.DEFAULT_CHARACTERS[0].name].q[0])
         for ph in tr.phases:  # peak speed of the character: Δθ / (D (1 − (a + d)/2))
             if ph.operation == "digging":
                 continue  # the arm's dig range is solved per character
@@ -363,8 +365,8 @@ def test_bad_task_input_raises_its_own_error(exc, path, value, error, message):
     data = copy.deepcopy(raw())
     _set(data, path, value)
     with pytest.raises(error, match=message) as info:
-        task = tk.parse_task(data, "bad.toml")
-        tk.trajectory(exc, task)
+        task = tf.parse_task(data, "bad.toml")
+        jt.trajectory(exc, task)
     assert str(info.value).startswith("bad.toml: ")
 
 
@@ -373,16 +375,16 @@ def test_too_short_phase_for_the_rate(exc):
     data["time"]["rate_hz"] = 20.0
     data["phases"]["discharge"]["bucket"] = {"start": 0.56, "end": 0.562}
     with pytest.raises(ep.TaskError, match=r"phases\.discharge\.bucket lasts 0\.05 s: too short"):
-        tk.trajectory(exc, tk.parse_task(data, "short.toml"))
+        jt.trajectory(exc, tf.parse_task(data, "short.toml"))
 
 
 def test_task_files_that_cannot_be_read(tmp_path):
     with pytest.raises(ep.TaskError, match="task file not found"):
-        tk.load_task(tmp_path / "missing.toml")
+        tf.load_task(tmp_path / "missing.toml")
     bad = tmp_path / "broken.toml"
     bad.write_text("[time\ncycle_s = 1\n")
     with pytest.raises(ep.TaskError, match="not valid TOML"):
-        tk.load_task(bad)
+        tf.load_task(bad)
     nan = tmp_path / "nan.toml"
     nan.write_text(
         (REPO / "tasks" / "default_cycle.toml")
@@ -390,4 +392,4 @@ def test_task_files_that_cannot_be_read(tmp_path):
         .replace("cycle_s = 16.0", "cycle_s = nan")
     )
     with pytest.raises(ep.TaskError, match=r"nan\.toml: time\.cycle_s = nan is not a finite"):
-        tk.load_task(nan)
+        tf.load_task(nan)

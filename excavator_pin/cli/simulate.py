@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..cycle.dynamics import CycleResult, cycle_table, simulate
-from ..cycle.task import compare_characters, load_task
+from ..cycle.joint_trajectory import compare_characters
+from ..cycle.results import CycleResult
+from ..cycle.task_file import load_task
 from ..model.kinematics import envelope
 from ..model.loader import Excavator
 from . import add_model_args, check_out, load_model, output_dir
@@ -41,23 +42,9 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def extra_columns(
-    exc: Excavator, result: CycleResult, drives: CycleDrives | None
-) -> dict[str, np.ndarray]:
-    """Columns appended to cycle.csv after the contract columns (name → (N,) array).
-
-    The place for other modules' per-sample outputs (e.g. cylinder forces, pressures, flows,
-    stability margin): add them here, in the order they should appear. ``drives`` is the
-    :class:`~excavator_pin.drives.cycle_drives.CycleDrives` computed once in :func:`run` (None
-    without a hydraulic sidecar).
-    """
-    from ..drives.cycle_drives import drive_columns
-
-    return drive_columns(drives)
-
-
 def extra_summary(exc: Excavator, result: CycleResult, drives: CycleDrives | None) -> dict:
-    """Keys appended to summary.json after the cycle's own (see :func:`extra_columns`)."""
+    """Keys appended to summary.json after the cycle's own (the drives computed once in
+    :func:`run`, None without hydraulics)."""
     from ..drives.cycle_drives import drive_summary
 
     return drive_summary(exc, drives)
@@ -79,15 +66,18 @@ def run(args) -> int:
     check_out(args.out)
     exc = load_model(args)
     task = load_task(args.task)
-    result = simulate(exc, task)
+    from ..simulation import simulate_with_drives
+
+    # the drives once, for the columns, the summary and the figures; cycle.csv is exactly
+    # result.to_dataframe() (the contract columns, then the drives')
+    result, drives = simulate_with_drives(exc, task)
     env = envelope(exc, task.dig.swing)
     characters = compare_characters(exc, task)
     from ..cycle.figures import save_cycle_figures
-    from ..drives.cycle_drives import cycle_drives, save_cycle_drive_figures
+    from ..drives.cycle_drives import save_cycle_drive_figures
 
-    drives = cycle_drives(exc, result)  # once, for the columns, the summary and the figures
     with output_dir(args.out, OUTPUTS) as tmp:
-        table = cycle_table(result, extra_columns(exc, result, drives))
+        table = result.to_dataframe()
         table.to_csv(tmp / "cycle.csv", index=False, float_format="%.10g")
         summary = {
             "model": str(exc.path),

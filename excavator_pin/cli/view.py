@@ -43,7 +43,7 @@ def register(sub) -> None:
 
 def _animated(viewer: Viewer, exc, args) -> None:
     from ..cycle.dynamics import simulate
-    from ..cycle.task import load_task
+    from ..cycle.task_file import load_task
 
     result = simulate(exc, load_task(args.task))
     viewer.animate(result, fps=args.fps, colour_by=args.colour_by)

@@ -21,8 +21,8 @@ from matplotlib.figure import Figure
 
 from ..model.kinematics import Envelope
 from ..model.loader import JOINT_ROLES
-from .dynamics import CycleResult
-from .task import Trajectory
+from .joint_trajectory import Trajectory
+from .results import CycleResult
 
 __all__ = [
     "OPERATION_COLOURS",
@@ -212,7 +212,7 @@ def speeds_figure(result: CycleResult) -> Figure:
 
 def characters_figure(trajectories: Mapping[str, Trajectory]) -> Figure:
     """Figure 2b compared: the angular speeds of one task under several speed characters
-    (:func:`excavator_pin.cycle.task.compare_characters`)."""
+    (:func:`excavator_pin.cycle.joint_trajectory.compare_characters`)."""
     fig = Figure(figsize=(9.0, 7.5), layout="constrained")
     first = next(iter(trajectories.values()))
     axes = _time_axes(

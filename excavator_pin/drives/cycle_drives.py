@@ -1,6 +1,6 @@
 """Hydraulics and stability added to the outputs of ``simulate``.
 
-Over a cycle (:class:`~excavator_pin.cycle.dynamics.CycleResult`): the cylinder forces, pressures
+Over a cycle (:class:`~excavator_pin.cycle.results.CycleResult`): the cylinder forces, pressures
   and flows from the dynamic driving moments and rates, the swing drive and the pump, and the
   stability of the support reaction (F_base, M_base); cycle.csv columns after the contract's
   (``F_cyl_J, p_cyl_J, Q_cyl_J`` for J = boom, arm, bucket, then ``stability_margin_m`` and the

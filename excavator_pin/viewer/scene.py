@@ -3,7 +3,7 @@
 :class:`Viewer` shows an :class:`~excavator_pin.model.loader.Excavator` through Pinocchio's
 ``MeshcatVisualizer`` in a meshcat server of its own, seen from the side (x to the right, z up)
 so the whole machine is in the picture. :meth:`Viewer.show` draws a pose;
-:meth:`Viewer.animate` turns a :class:`~excavator_pin.cycle.dynamics.CycleResult` into a meshcat
+:meth:`Viewer.animate` turns a :class:`~excavator_pin.cycle.results.CycleResult` into a meshcat
 animation the user can play and scrub (the "Animations" panel of the page's controls), with the
 bucket-tip path, the digging resistance W as an arrow whose length follows |W|, the soil in the
 bucket as a sphere whose volume follows the payload mass, the working-range envelope in the
@@ -65,7 +65,7 @@ from ..model.kinematics import Envelope
 from ..model.loader import Excavator
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..cycle.dynamics import CycleResult
+    from ..cycle.results import CycleResult
 
 __all__ = ["COLOUR_BY", "Viewer", "export_html"]
 
