@@ -1,6 +1,5 @@
 """Time-dynamic simulation of a digging cycle: driving moments, power, reactions, energy.
 
-
 ``simulate(excavator, task)`` samples the task's joint trajectory (:mod:`.joint_trajectory`),
 the digging resistance and the soil in the bucket (:mod:`.soil`, eq. 11), and runs the paper's
 Newton–Euler recursion over every sample (:mod:`.newton_euler`, eqs. 2–10): the dynamic driving
@@ -8,6 +7,7 @@ moments M_p,i = e_i·M_r,i, the power N_p,i = θ̇_i·M_p,i, the joint reactions
 wrench and the energy. The static moments take θ̇ = θ̈ = 0 (gravity, payload weight and
 resistance only). The result is a :class:`~.results.CycleResult` with its
 :class:`~.results.CycleSummary` (peaks, energies, dynamic factors, the cut and fill check).
+The cycle alone: :func:`excavator_pin.simulate` also adds the drives' columns.
 """
 
 from __future__ import annotations

@@ -49,6 +49,9 @@ _LUMPED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def lumped_bodies(exc: Excavator) -> LumpedBodies:
+    """The model's bodies lumped onto the base and the four role segments (cached per model):
+    every body is carried by the nearest role joint above it (by the base above the zero
+    joint), with Pinocchio's inertia algebra at the neutral configuration."""
     cached = _LUMPED.get(exc)
     if cached is not None:
         return cached
@@ -141,8 +144,9 @@ class ChainMotion:
     v_payload: np.ndarray
 
 
-def chain_motion(ch, q, dq) -> ChainMotion:
-    """Eqs. (3)–(4), (6): positions, angular velocities, velocities of the joint centres."""
+def chain_motion(ch, q: np.ndarray, dq: np.ndarray) -> ChainMotion:
+    """Eqs. (3)–(4), (6): positions, angular velocities, velocities of the joint centres, for
+    joint angles and rates q, dq (4, N) [rad, rad/s] of the chain ``ch`` (kinematics.chain)."""
     R, p, tip, payload = kin.fk_component_major(ch, q)
     z = R[:, :, 2]
     w = np.empty_like(p)
@@ -161,8 +165,21 @@ def chain_motion(ch, q, dq) -> ChainMotion:
     )
 
 
-def newton_euler(b: LumpedBodies, k: ChainMotion, dq, ddq, m_pay, W, Mw, motion: bool):
+def newton_euler(
+    b: LumpedBodies,
+    k: ChainMotion,
+    dq: np.ndarray,
+    ddq: np.ndarray,
+    m_pay: np.ndarray,
+    W: np.ndarray,
+    Mw: np.ndarray,
+    motion: bool,
+) -> tuple[np.ndarray, ...]:
     """Eqs. (5), (7)–(10) over all samples, one segment at a time.
+
+    dq, ddq (4, N) [rad/s, rad/s²]; m_pay (N,) [kg] the soil in the bucket; W, Mw (3, N)
+    [N, N·m] the digging resistance at the tip; ``motion`` False: the static moments
+    (θ̇ = θ̈ = 0, gravity, payload weight and resistance only).
 
     Returns the joint reactions f, n (4, 3, N) (n about each joint centre O_i), the driving
     moments τ = e·n (4, N), the support's wrench on the undercarriage F_base, M_base (3, N)
