@@ -12,16 +12,16 @@ import math
 
 import numpy as np
 
-from ..drives.figures import (
+from ..drives.hydraulics import load_hydraulics
+from ..drives.iso6015 import iso6015
+from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
+from ..drives.rating_figures import (
     cylinder_figure,
     digging_force_figure,
     digging_force_map_figure,
     lift_chart_figure,
     lift_map_figure,
 )
-from ..drives.hydraulics import load_hydraulics
-from ..drives.iso6015 import iso6015
-from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
 from ..drives.stability import segment_masses
 from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES

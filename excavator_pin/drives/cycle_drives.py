@@ -125,7 +125,7 @@ def save_cycle_drive_figures(
 ) -> list[Path]:
     """figures/cycle_drives.png and figures/cycle_stability.png from drives computed once by
     :func:`cycle_drives` (none without a sidecar, i.e. ``drives`` None)."""
-    from .figures import cycle_drives_figure, stability_figure
+    from .drive_figures import cycle_drives_figure, stability_figure
 
     if drives is None:
         return []

@@ -94,7 +94,7 @@ def stability_map(
 def add_sweep_stability(exc: Excavator, result, folder: str | Path) -> StabilityMap | None:
     """For the sweep CLI: figures/stability_margin.png, stability_map.npz and a ``stability``
     key in summary.json (nothing without a sidecar or without per-pose arrays)."""
-    from .figures import stability_map_figure
+    from .drive_figures import stability_map_figure
 
     folder = Path(folder)
     hyd = sidecar_hydraulics(exc)

@@ -1,9 +1,10 @@
 """Figures of the ratings, as an excavator brochure shows them (matplotlib, no physics here).
 
-Every function takes results (:class:`~.lift_capacity.LiftCapacity`,
-:class:`~.digging_force.ToolForce`, :class:`~.hydraulics.DriveStates`, …) and returns a
-``matplotlib.figure.Figure``; nothing is recomputed. Display units are the brochure's (kg,
-kN, MPa, L/min); the data stay SI.
+The ISO 10567 lift chart and lift-capacity map, the ISO 6015 digging forces (against the joint
+angle and over the working range) and the cylinders over the joint ranges. Every function
+takes results (:class:`~.iso10567.LiftCapacity`, :class:`~.iso6015.ToolForce`,
+:class:`~.hydraulics.Hydraulics`) and returns a ``matplotlib.figure.Figure``; nothing is
+recomputed. Display units are the brochure's (kg, kN, MPa); the data stay SI.
 """
 
 from __future__ import annotations
@@ -13,20 +14,17 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from ..model.loader import JOINT_ROLES
-from .hydraulics import CYLINDER_ROLES, DriveStates, Hydraulics
+from .hydraulics import CYLINDER_ROLES, Hydraulics
 from .iso6015 import ToolForce
 from .iso10567 import DIRECTIONS, LiftCapacity
-from .stability import TIPPING_LINES, Footprint, StabilityResult
+from .stability import Footprint
 
 __all__ = [
-    "cycle_drives_figure",
     "cylinder_figure",
     "digging_force_figure",
     "digging_force_map_figure",
     "lift_chart_figure",
     "lift_map_figure",
-    "stability_figure",
-    "stability_map_figure",
 ]
 
 _LIMIT_COLOURS = {
@@ -318,190 +316,4 @@ def cylinder_figure(hyd: Hydraulics, lower: np.ndarray, upper: np.ndarray, title
         ax.grid(alpha=0.3)
     fig.suptitle(f"{title}: cylinders over the joint ranges", fontsize=11)
     fig.tight_layout()
-    return fig
-
-
-def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, title: str) -> Figure:
-    """Over a cycle: working-side pressures against relief, flows, pump power and flow."""
-    fig = Figure(figsize=(12, 8))
-    axs = fig.subplots(3, 1, sharex=True)
-    reliefs: dict[float, list[str]] = {}  # one dashed line and label per relief pressure
-    for k, role in enumerate(CYLINDER_ROLES):
-        axs[0].plot(t, states.p[:, k] / 1e6, label=f"{role} cylinder")
-        reliefs.setdefault(hyd.cylinder(role).relief_pressure / 1e6, []).append(role)
-        axs[1].plot(t, states.Q[:, k] * 6e4, label=f"{role}")
-    for relief, roles in reliefs.items():
-        axs[0].axhline(relief, color="0.3", ls="--", lw=0.8)
-        axs[0].text(
-            t[0],
-            relief,
-            f" {', '.join(roles)} relief {relief:.1f} MPa",
-            fontsize=7,
-            va="bottom",
-            color="0.3",
-        )
-    (line,) = axs[0].plot(t, states.p_swing / 1e6, label="swing motor")
-    axs[0].axhline(hyd.swing.relief_pressure / 1e6, color=line.get_color(), ls="--", lw=0.8)
-    axs[0].text(
-        t[0],
-        hyd.swing.relief_pressure / 1e6,
-        f" swing relief {hyd.swing.relief_pressure / 1e6:.1f} MPa",
-        fontsize=7,
-        va="bottom",
-        color=line.get_color(),
-    )
-    axs[1].plot(t, states.Q_swing * 6e4, label="swing")
-    axs[0].set_ylabel("working pressure [MPa]\n(dashed: relief)")
-    axs[1].set_ylabel("flow [L/min]\n(+ extending)")
-    axs[2].plot(t, states.P_pump / 1e3, color="k", label="pump hydraulic power")
-    axs[2].plot(t, states.P_shaft / 1e3, color="0.5", ls="--", label="pump shaft power")
-    ax2 = axs[2].twinx()
-    ax2.plot(t, states.Q_pump * 6e4, color="#1f77b4", lw=1, label="pump flow")
-    ax2.axhline(hyd.pump.max_flow * 6e4, color="#1f77b4", ls=":", lw=1)
-    ax2.set_ylabel("pump flow [L/min]\n(dotted: maximum)", color="#1f77b4")
-    axs[2].set_ylabel("power [kW]")
-    axs[2].set_xlabel("time [s]")
-    for ax in axs:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper right")
-    fig.suptitle(f"{title}: cylinders, swing drive and pump over the cycle", fontsize=11)
-    fig.tight_layout()
-    return fig
-
-
-def stability_figure(
-    t: np.ndarray, st: StabilityResult, footprint: Footprint, title: str
-) -> Figure:
-    """Stability margin over time (and the ratio), and the centre of pressure's path over the
-    tipping rectangle and the tracks."""
-    fig = Figure(figsize=(12, 4.8))
-    gs = fig.add_gridspec(1, 3)
-    ax = fig.add_subplot(gs[0, :2])
-    ax.plot(t, st.margin, color="k", lw=1.5, label="margin (nearest tipping line)")
-    i = int(np.nanargmin(st.margin))
-    ax.plot(
-        t[i],
-        st.margin[i],
-        "v",
-        color="r",
-        ms=9,
-        label=f"minimum {st.margin[i]:.2f} m ({TIPPING_LINES[st.critical[i]]})",
-    )
-    ax.axhline(0, color="r", lw=1, ls="--")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("stability margin [m]")
-    ax.grid(alpha=0.3)
-    ax2 = ax.twinx()
-    ax2.plot(
-        t,
-        np.clip(st.ratio, 0.5, 100),
-        color="#1f77b4",
-        lw=1,
-        label="ratio M_stab / M_tip (right axis)",
-    )
-    ax2.set_yscale("log")
-    ax2.set_ylim(0.5, 120)
-    ax2.axhline(1.0, color="#1f77b4", lw=0.8, ls=":")
-    ax2.set_ylabel(
-        "stabilising / tipping moment about that line [-]\n(log; 100 = nothing tips)",
-        color="#1f77b4",
-    )
-    # one legend for both axes, above the plot: inside it would cover the curves
-    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
-    ax.legend(
-        handles=handles,
-        fontsize=8,
-        loc="lower left",
-        bbox_to_anchor=(0.0, 1.01),
-        ncols=3,
-        borderaxespad=0.0,
-        frameon=False,
-    )
-    ax = fig.add_subplot(gs[0, 2])
-    for outline in footprint.track_outlines():
-        ax.fill(outline[:, 0], outline[:, 1], color="0.85")
-    poly = footprint.tipping_polygon()
-    ax.plot(poly[:, 0], poly[:, 1], "r--", lw=1, label="tipping lines")
-    sc = ax.scatter(st.cop[:, 0], st.cop[:, 1], c=t, s=4, cmap="viridis")
-    fig.colorbar(sc, ax=ax, label="time [s]")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (forward)")
-    ax.set_ylabel("y [m] (left)")
-    ax.set_title("centre of pressure", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"{title}: stability from the support reaction", fontsize=11)
-    fig.tight_layout()
-    return fig
-
-
-def stability_map_figure(
-    radius: np.ndarray, height: np.ndarray, margin: np.ndarray, title: str, envelope=None
-) -> Figure:
-    """Least stability margin [m] per tip cell over every pose swept (all swing and bucket
-    angles of the sweep), over tip radius × height; the colours span the data (where some
-    cells tip, a diverging scale centred on 0, red below, with the 0 line drawn); with the
-    sweep's ``envelope`` (:class:`~.kinematics.Envelope`) also the working range and the
-    ground, as on the moment maps."""
-    from matplotlib.colors import Normalize, TwoSlopeNorm
-
-    from ..workspace.figures import draw_working_range
-
-    fig = Figure(figsize=(8, 6.8), layout="constrained")
-    ax = fig.add_subplot()
-    lo, hi = float(np.nanmin(margin)), float(np.nanmax(margin))
-    if lo < 0:  # some cells tip: red below 0, green above, 0 at the centre colour
-        cmap, norm = "RdYlGn", TwoSlopeNorm(0.0, vmin=lo, vmax=max(hi, -lo * 1e-3))
-    else:  # nothing tips: a sequential scale over the data (light = least margin),
-        # at least 0.1 m wide so that a margin constant to rounding shows as one colour
-        pad = max(0.1 - (hi - lo), 0.0) / 2
-        cmap, norm = "YlGn", Normalize(vmin=max(lo - pad, 0.0), vmax=hi + pad)
-    pc = ax.pcolormesh(
-        radius,
-        height,
-        np.ma.masked_invalid(margin),
-        cmap=cmap,
-        norm=norm,
-        shading="nearest",
-        rasterized=True,
-    )
-    cell = float(radius[1] - radius[0]) if len(radius) > 1 else 0.25
-    r_lo, r_hi = radius[0] - cell / 2, radius[-1] + cell / 2
-    h_lo, h_hi = height[0] - cell / 2, height[-1] + cell / 2
-    if envelope is not None:
-        clip = draw_working_range(ax, envelope, (r_lo, r_hi), h_lo)
-        pc.set_clip_path(clip)
-        r_lo, r_hi = min(r_lo, np.min(envelope.radius)), max(r_hi, np.max(envelope.radius))
-        h_lo, h_hi = min(h_lo, np.min(envelope.height)), max(h_hi, np.max(envelope.height))
-    else:
-        ax.axhline(0, color="0.3", lw=1, label="ground (z = 0)")
-    if lo < 0:
-        ax.contour(
-            radius, height, np.nan_to_num(margin, nan=hi), levels=[0.0], colors="r", linewidths=1.2
-        )
-        ax.plot([], [], color="r", lw=1.2, label="margin = 0 (red side: tips)")
-    i = np.unravel_index(np.nanargmin(margin), margin.shape)
-    ax.plot(
-        radius[i[1]],
-        height[i[0]],
-        "v",
-        color="k",
-        mec="white",
-        ms=10,
-        ls="none",
-        clip_on=False,
-        label=f"least margin {margin[i]:.2f} m",
-    )
-    pad = 0.5  # [m] round the data, so the marker and the envelope sit inside the frame
-    ax.set_xlim(min(r_lo, -0.5) - pad, r_hi + pad)
-    ax.set_ylim(h_lo - pad, h_hi + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("tip radius from the swing axis [m] (negative: behind)")
-    ax.set_ylabel("tip height above the ground [m]")
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=2, frameon=False)
-    label = "least stability margin [m]" + (
-        " (< 0, red: tips)" if lo < 0 else " (all > 0: nothing tips)"
-    )
-    fig.colorbar(pc, ax=ax, shrink=0.85, label=label)
-    ax.set_title(f"static stability margin over the working range\n{title}", fontsize=10)
-    ax.grid(alpha=0.3)
     return fig
