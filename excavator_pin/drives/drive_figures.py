@@ -9,6 +9,8 @@ margin grid of :class:`~.stability_map.StabilityMap`) and returns a
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -48,6 +50,8 @@ def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, tit
         color=line.get_color(),
     )
     axs[1].plot(t, states.Q_swing * 6e4, label="swing")
+    top = max(max(reliefs), hyd.swing.relief_pressure / 1e6, np.nanmax(axs[0].dataLim.y1))
+    axs[0].set_ylim(None, 1.15 * top)  # room above the relief lines for their labels
     axs[0].set_ylabel("working pressure [MPa]\n(dashed: relief)")
     axs[1].set_ylabel("flow [L/min]\n(+ extending)")
     axs[2].plot(t, states.P_pump / 1e3, color="k", label="pump hydraulic power")
@@ -66,15 +70,21 @@ def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, tit
     return fig
 
 
+#: the stability ratio is drawn up to this value [-]: above it nothing is near tipping
+RATIO_CAP = 100.0
+
+
 def stability_figure(
     t: np.ndarray, st: StabilityResult, footprint: Footprint, title: str
 ) -> Figure:
-    """Stability margin over time (and the ratio), and the centre of pressure's path over the
-    tipping rectangle and the tracks."""
-    fig = Figure(figsize=(12, 4.8))
-    gs = fig.add_gridspec(1, 3)
+    """Over the cycle, each on its own axis with its own reference line: the stability margin
+    [m] (0: the centre of pressure on a tipping line) and the ratio of the stabilising to the
+    tipping moment about that line [-] (log; 1: tips; drawn at most :data:`RATIO_CAP`); and the
+    centre of pressure's path over the tipping rectangle and the tracks."""
+    fig = Figure(figsize=(12, 6.4), layout="constrained")
+    gs = fig.add_gridspec(2, 3)
     ax = fig.add_subplot(gs[0, :2])
-    ax.plot(t, st.margin, color="k", lw=1.5, label="margin (nearest tipping line)")
+    ax.plot(t, st.margin, color="k", lw=1.5, label="margin to the nearest tipping line")
     i = int(np.nanargmin(st.margin))
     ax.plot(
         t[i],
@@ -82,76 +92,71 @@ def stability_figure(
         "v",
         color="r",
         ms=9,
-        label=f"minimum {st.margin[i]:.2f} m ({TIPPING_LINES[st.critical[i]]})",
+        ls="none",
+        label=f"minimum {st.margin[i]:.2f} m ({TIPPING_LINES[st.critical[i]]} line)",
     )
-    ax.axhline(0, color="r", lw=1, ls="--")
-    ax.set_xlabel("time [s]")
+    ax.axhline(0, color="r", lw=1, ls="--", label="0 m: on the tipping line (below: tips)")
+    ax.set_ylim(min(0.0, np.nanmin(st.margin)) - 0.1, np.nanmax(st.margin) + 0.1)
     ax.set_ylabel("stability margin [m]")
+    ax.tick_params(labelbottom=False)
     ax.grid(alpha=0.3)
-    ax2 = ax.twinx()
-    ax2.plot(
-        t,
-        np.clip(st.ratio, 0.5, 100),
-        color="#1f77b4",
-        lw=1,
-        label="ratio M_stab / M_tip (right axis)",
-    )
-    ax2.set_yscale("log")
-    ax2.set_ylim(0.5, 120)
-    ax2.axhline(1.0, color="#1f77b4", lw=0.8, ls=":")
-    ax2.set_ylabel(
-        "stabilising / tipping moment about that line [-]\n(log; 100 = nothing tips)",
-        color="#1f77b4",
-    )
-    # one legend for both axes, above the plot: inside it would cover the curves
-    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
-    ax.legend(
-        handles=handles,
-        fontsize=8,
-        loc="lower left",
-        bbox_to_anchor=(0.0, 1.01),
-        ncols=3,
-        borderaxespad=0.0,
-        frameon=False,
-    )
-    ax = fig.add_subplot(gs[0, 2])
+    ax.legend(fontsize=8, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=3, frameon=False)
+    ax_r = fig.add_subplot(gs[1, :2], sharex=ax)
+    capped = np.minimum(st.ratio, RATIO_CAP)
+    ax_r.plot(t, capped, color="#1f77b4", lw=1.2, label="M_stab / M_tip about that line")
+    ax_r.axhline(1.0, color="r", lw=1, ls="--", label="1: tips (below)")
+    ax_r.set_yscale("log")
+    low = np.nanmin(capped)
+    ax_r.set_ylim(min(0.5, 0.8 * low) if np.isfinite(low) else 0.5, 1.4 * RATIO_CAP)
+    ax_r.set_ylabel(f"stabilising / tipping\nmoment [-] (log, ≤ {RATIO_CAP:g})")
+    ax_r.set_xlabel("time [s]")
+    ax_r.grid(alpha=0.3, which="both")
+    ax_r.legend(fontsize=8, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=2, frameon=False)
+    ax = fig.add_subplot(gs[:, 2])
     for outline in footprint.track_outlines():
         ax.fill(outline[:, 0], outline[:, 1], color="0.85")
     poly = footprint.tipping_polygon()
-    ax.plot(poly[:, 0], poly[:, 1], "r--", lw=1, label="tipping lines")
+    ax.plot(poly[:, 0], poly[:, 1], "r--", lw=1)
     sc = ax.scatter(st.cop[:, 0], st.cop[:, 1], c=t, s=4, cmap="viridis")
-    fig.colorbar(sc, ax=ax, label="time [s]")
+    fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.6)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m] (forward)")
     ax.set_ylabel("y [m] (left)")
-    ax.set_title("centre of pressure", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("centre of pressure (red dashed: tipping lines)", fontsize=9)
     fig.suptitle(f"{title}: stability from the support reaction", fontsize=11)
-    fig.tight_layout()
     return fig
 
 
 def stability_map_figure(
-    radius: np.ndarray, height: np.ndarray, margin: np.ndarray, title: str, envelope=None
+    radius: np.ndarray,
+    height: np.ndarray,
+    margin: np.ndarray,
+    title: str,
+    envelope=None,
+    note: str | None = None,
 ) -> Figure:
     """Least stability margin [m] per tip cell over every pose swept (all swing and bucket
-    angles of the sweep), over tip radius × height; the colours span the data (where some
-    cells tip, a diverging scale centred on 0, red below, with the 0 line drawn); with the
-    sweep's ``envelope`` (:class:`~.kinematics.Envelope`) also the working range and the
-    ground, as on the moment maps."""
-    from matplotlib.colors import Normalize, TwoSlopeNorm
+    angles of the sweep), over tip radius × height. The colours span the data's minimum to
+    maximum (where some cells tip, a diverging scale centred on 0, red below, with the 0 line
+    drawn). A map that does not vary (less than :data:`~.stability_map.FLAT_MARGIN`) gets no
+    colour scale: it says so in the figure, with ``note`` (why) under it. With the sweep's
+    ``envelope`` (:class:`~.kinematics.Envelope`) also the working range and the ground, as
+    on the moment maps."""
+    from matplotlib.colors import ListedColormap, Normalize, TwoSlopeNorm
 
     from ..workspace.figures import draw_working_range
+    from .stability_map import FLAT_MARGIN
 
     fig = Figure(figsize=(8, 6.8), layout="constrained")
     ax = fig.add_subplot()
     lo, hi = float(np.nanmin(margin)), float(np.nanmax(margin))
-    if lo < 0:  # some cells tip: red below 0, green above, 0 at the centre colour
+    flat = hi - lo < FLAT_MARGIN
+    if flat:  # one neutral colour and the value in words: no scale to read rounding from
+        cmap, norm = ListedColormap(["#cfe3c6" if lo >= 0 else "#f4b6b0"]), Normalize(lo, hi)
+    elif lo < 0:  # some cells tip: red below 0, green above, 0 at the centre colour
         cmap, norm = "RdYlGn", TwoSlopeNorm(0.0, vmin=lo, vmax=max(hi, -lo * 1e-3))
-    else:  # nothing tips: a sequential scale over the data (light = least margin),
-        # at least 0.1 m wide so that a margin constant to rounding shows as one colour
-        pad = max(0.1 - (hi - lo), 0.0) / 2
-        cmap, norm = "YlGn", Normalize(vmin=max(lo - pad, 0.0), vmax=hi + pad)
+    else:  # nothing tips: a sequential scale over the data (light = least margin)
+        cmap, norm = "YlGn", Normalize(vmin=lo, vmax=hi)
     pc = ax.pcolormesh(
         radius,
         height,
@@ -171,23 +176,40 @@ def stability_map_figure(
         h_lo, h_hi = min(h_lo, np.min(envelope.height)), max(h_hi, np.max(envelope.height))
     else:
         ax.axhline(0, color="0.3", lw=1, label="ground (z = 0)")
-    if lo < 0:
+    if lo < 0 < hi:
         ax.contour(
             radius, height, np.nan_to_num(margin, nan=hi), levels=[0.0], colors="r", linewidths=1.2
         )
         ax.plot([], [], color="r", lw=1.2, label="margin = 0 (red side: tips)")
-    i = np.unravel_index(np.nanargmin(margin), margin.shape)
-    ax.plot(
-        radius[i[1]],
-        height[i[0]],
-        "v",
-        color="k",
-        mec="white",
-        ms=10,
-        ls="none",
-        clip_on=False,
-        label=f"least margin {margin[i]:.2f} m",
-    )
+    if flat:
+        text = f"margin {lo:.2f} m everywhere\n(no variation over the swept poses)"
+        ax.text(
+            0.5,
+            0.5,
+            text + "".join(f"\n\n{textwrap.fill(n, 52)}" for n in (note or "").split("\n") if n),
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=9,
+            bbox={"boxstyle": "round", "fc": "white", "ec": "0.5", "alpha": 0.9},
+        )
+    else:
+        i = np.unravel_index(np.nanargmin(margin), margin.shape)
+        ax.plot(
+            radius[i[1]],
+            height[i[0]],
+            "v",
+            color="k",
+            mec="white",
+            ms=10,
+            ls="none",
+            clip_on=False,
+            label=f"least margin {margin[i]:.2f} m",
+        )
+        label = "least stability margin [m]" + (
+            " (< 0, red: tips)" if lo < 0 else " (all > 0: nothing tips)"
+        )
+        fig.colorbar(pc, ax=ax, shrink=0.85, label=label)
     pad = 0.5  # [m] round the data, so the marker and the envelope sit inside the frame
     ax.set_xlim(min(r_lo, -0.5) - pad, r_hi + pad)
     ax.set_ylim(h_lo - pad, h_hi + pad)
@@ -195,10 +217,6 @@ def stability_map_figure(
     ax.set_xlabel("tip radius from the swing axis [m] (negative: behind)")
     ax.set_ylabel("tip height above the ground [m]")
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=2, frameon=False)
-    label = "least stability margin [m]" + (
-        " (< 0, red: tips)" if lo < 0 else " (all > 0: nothing tips)"
-    )
-    fig.colorbar(pc, ax=ax, shrink=0.85, label=label)
     ax.set_title(f"static stability margin over the working range\n{title}", fontsize=10)
     ax.grid(alpha=0.3)
     return fig

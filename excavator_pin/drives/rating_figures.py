@@ -13,6 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from .._layout import drop_overlapping
 from ..model.loader import JOINT_ROLES
 from .hydraulics import CYLINDER_ROLES, Hydraulics
 from .iso6015 import ToolForce
@@ -120,8 +121,9 @@ def lift_map_figure(
 ) -> Figure:
     """Rated capacity over radius × height, over the front and the side: filled contours,
     labelled lines [kg], hydraulic-limited region hatched; optional boom/arm polyline (k, 2)."""
-    fig = Figure(figsize=(11, 5.6))
+    fig = Figure(figsize=(11, 5.6), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
+    labels = []
     R, H = np.meshgrid(lc.radius, lc.height)
     vmax = np.nanmax(lc.rated)
     step = 1000.0 if vmax < 20000 else 5000.0
@@ -130,10 +132,12 @@ def lift_map_figure(
     for d, (ax, name) in enumerate(zip(axs, DIRECTIONS, strict=True)):
         z = lc.rated[d]
         cf = ax.contourf(R, H, z, levels=levels, cmap="YlOrBr")
-        # lines (and labels) at every other band: close in and low, where the capacity
-        # climbs fast, lines at every band crowded and their labels overlapped
+        # lines at every other band; labels on a white box over the line (not cut into it),
+        # so that those crowding close in and low, where the capacity climbs fast, can go
         cs = ax.contour(R, H, z, levels=levels[2::2], colors="k", linewidths=0.6)
-        ax.clabel(cs, fmt=lambda v: f"{v:,.0f}", fontsize=7, inline_spacing=2)
+        for t in ax.clabel(cs, fmt=lambda v: f"{v:,.0f}", fontsize=7, inline=False):
+            t.set_bbox({"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+            labels.append(t)
         hyd = np.where(np.isfinite(z), (lc.limit[d] == "hydraulic").astype(float), np.nan)
         with np.errstate(invalid="ignore"):
             ax.contourf(R, H, hyd, levels=[0.5, 1.5], colors="none", hatches=["..."])
@@ -166,12 +170,13 @@ def lift_map_figure(
         ax.grid(alpha=0.3)
     axs[0].legend(fontsize=7, loc="upper left")
     axs[0].set_ylabel("load point (bucket pivot) height [m]")
-    cb = fig.colorbar(cf, ax=list(axs), shrink=0.8, pad=0.02)
+    cb = fig.colorbar(cf, ax=list(axs), shrink=0.8, pad=0.02, format="{x:,.0f}")
     cb.set_label("rated lift capacity [kg]")
     fig.suptitle(
         f"{title}: ISO 10567 rated lift capacity (dotted: hydraulic limit, else tipping)",
         fontsize=11,
     )
+    drop_overlapping(fig, labels)
     return fig
 
 
@@ -223,12 +228,55 @@ def digging_force_figure(bucket: ToolForce, arm: ToolForce, title: str) -> Figur
     return fig
 
 
+#: marker per limit on the digging-force map ("relief": the acting cylinder's, a dot)
+_LIMIT_MARKERS = {
+    "relief": "o",
+    "hydraulic:boom": "s",
+    "hydraulic:arm": "p",
+    "hydraulic:bucket": "h",
+    "tipping": "^",
+    "slipping": "D",
+}
+_MARKER_PT = 6.0  # [pt] marker size on the digging-force map
+_STAR_PT = 16.0  # [pt] the maximum's star
+
+
+def _limit_kind(name: str, kind: str) -> str:
+    return "relief" if name == f"hydraulic:{kind}" else name
+
+
+def _limit_label(limit: str, kind: str) -> str:
+    if limit == "relief":
+        return f"{kind} cylinder at relief"
+    if limit.startswith("hydraulic:"):
+        return f"limited by the {limit.split(':')[1]} cylinder (holding)"
+    return f"limited by {limit}"
+
+
+def thin_points(xy: np.ndarray, order: np.ndarray, spacing: float) -> np.ndarray:
+    """Indices of the points (n, 2) kept, taken in ``order``, each at least ``spacing`` from
+    every one kept before it (same units as ``xy``): markers that do not overlap."""
+    kept: list[int] = []
+    for i in order:
+        if not kept or np.min(np.hypot(*(xy[kept] - xy[i]).T)) >= spacing:
+            kept.append(int(i))
+    return np.array(kept, dtype=int)
+
+
 def digging_force_map_figure(bucket: ToolForce, arm: ToolForce, title: str) -> Figure:
-    """The available digging force over the working range, one dot per boom/arm pose, both
-    at the cutting edge (where ISO 6015 defines the force; the bucket's at its best bucket
-    angle); ringed where a limit other than the acting cylinder's relief governs."""
-    fig = Figure(figsize=(12, 6.2), layout="constrained")
+    """The available digging force over the working range at the cutting edge (where ISO 6015
+    defines the force; the bucket's at its best bucket angle), one marker per boom/arm pose:
+    colour the force (0 to the maximum), shape the limit that governs. Where poses crowd
+    closer than a marker, the strongest is drawn, and none under the maximum's star (markers
+    never overlap; the count drawn is in the panel's title)."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    fig = Figure(figsize=(12, 6.6), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
+    panels = []
+    z_all = np.concatenate([bucket.tip[:, 2], arm.tip[:, 2]])
     for ax, tf in zip(axs, (bucket, arm), strict=True):
         key = np.round(tf.angles[:, 1:3], 9)
         _, inv = np.unique(key, axis=0, return_inverse=True)
@@ -236,48 +284,82 @@ def digging_force_map_figure(bucket: ToolForce, arm: ToolForce, title: str) -> F
         order = np.lexsort((tf.force, inv))  # within each pose group, force ascending
         last = np.r_[np.flatnonzero(np.diff(inv[order])), len(order) - 1]
         idx = order[last]  # the best bucket angle of each group
-        where = tf.tip  # the cutting edge, for both panels
+        tip = tf.tip[idx]
+        r = np.hypot(tip[:, 0], tip[:, 1]) * np.where(tip[:, 0] < 0, -1.0, 1.0)
         f = tf.force[idx] / 1e3
-        sc = ax.scatter(
-            where[idx, 0], where[idx, 2], c=f, s=16, cmap="viridis", vmin=0, vmax=np.nanmax(f)
-        )
-        for name, col in _LIMIT_COLOURS.items():
-            m = tf.limit[idx] == name
-            if m.any() and name != f"hydraulic:{tf.kind}":
-                ax.scatter(
-                    where[idx[m], 0],
-                    where[idx[m], 2],
-                    s=42,
-                    facecolors="none",
-                    edgecolors=col,
-                    lw=0.9,
-                    label=f"limited by {name}",
-                )
-        ax.plot(
-            *where[tf.best, [0, 2]],
+        norm = Normalize(vmin=0.0, vmax=float(np.nanmax(f)))
+        kinds = np.array([_limit_kind(x, tf.kind) for x in tf.limit[idx]])
+        handles = [
+            Line2D(
+                [], [], marker=m, ls="none", mfc="0.75", mec="0.3", label=_limit_label(k, tf.kind)
+            )
+            for k, m in _LIMIT_MARKERS.items()
+            if (kinds == k).any()
+        ]
+        best_r = np.hypot(*tf.tip[tf.best, :2]) * (-1.0 if tf.tip[tf.best, 0] < 0 else 1.0)
+        (star,) = ax.plot(
+            best_r,
+            tf.tip[tf.best, 2],
             "*",
-            ms=16,
+            ms=_STAR_PT,
             color="r",
+            mec="k",
+            ls="none",
+            zorder=5,
             label=f"ISO 6015 maximum {tf.max_force / 1e3:.1f} kN",
         )
         ax.axhline(0.0, color="0.3", lw=1)
+        ax.set_xlim(np.nanmin(r) - 0.6, np.nanmax(r) + 0.6)
+        ax.set_ylim(np.nanmin(z_all) - 0.6, np.nanmax(z_all) + 0.6)
         ax.set_aspect("equal")
-        ax.set_xlabel("cutting edge x [m]")
-        ax.set_ylabel("cutting edge height [m]")
+        ax.set_xlabel("cutting-edge radius from the swing axis [m]")
+        ax.set_ylabel("cutting-edge height above the ground [m]")
         ax.yaxis.set_tick_params(labelleft=True)
-        ax.set_title(
-            f"{tf.kind} digging force" + (" (best bucket angle)" if tf.kind == "bucket" else "")
-        )
         ax.legend(
-            fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2, frameon=False
-        )  # below the axes, off the dots
+            handles=[*handles, star],
+            fontsize=7,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.1),
+            ncols=2,
+            frameon=False,
+        )  # below the axes, off the markers
         ax.grid(alpha=0.3)
-        fig.colorbar(sc, ax=ax, shrink=0.8, label="available force [kN]")
-    fig.suptitle(
-        f"{title}: ISO 6015 digging force over the working range (plain dots: the "
-        f"acting cylinder's relief governs)",
-        fontsize=11,
-    )
+        fig.colorbar(
+            ScalarMappable(norm=norm, cmap="viridis"),
+            ax=ax,
+            shrink=0.8,
+            label=f"available {tf.kind} digging force [kN]",
+        )
+        head = f"{tf.kind} digging force" + (" (best bucket angle)" if tf.kind == "bucket" else "")
+        ax.set_title(f"{head}\n{len(r)} of {len(r)} poses drawn", fontsize=10)  # 2 lines now
+        panels.append((ax, head, r, tip[:, 2], f, kinds, norm, (best_r, tf.tip[tf.best, 2])))
+    fig.draw_without_rendering()  # the final axes sizes: marker spacing in points
+    for ax, head, r, z, f, kinds, norm, best in panels:
+        pt = 72.0 / fig.dpi
+        xy = ax.transData.transform(np.c_[r, z]) * pt  # [pt]
+        star = ax.transData.transform(np.array([best])) * pt
+        clear = np.hypot(*(xy - star).T) >= 0.6 * (_STAR_PT + _MARKER_PT)  # off the star
+        ok = np.flatnonzero(np.isfinite(f) & np.isfinite(xy).all(axis=1) & clear)
+        kept = thin_points(xy[ok], np.argsort(-f[ok]), 1.3 * _MARKER_PT)
+        kept = ok[kept]
+        for k, m in _LIMIT_MARKERS.items():
+            sel = kept[kinds[kept] == k]
+            if len(sel):
+                ax.scatter(
+                    r[sel],
+                    z[sel],
+                    c=f[sel],
+                    s=_MARKER_PT**2,
+                    marker=m,
+                    cmap="viridis",
+                    norm=norm,
+                    edgecolors="none",
+                )
+        ax.set_title(
+            f"{head}\n{len(kept)} of {len(r)} poses drawn (where they crowd: the strongest)",
+            fontsize=10,
+        )
+    fig.suptitle(f"{title}: ISO 6015 digging force over the working range", fontsize=11)
     return fig
 
 

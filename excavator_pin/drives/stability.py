@@ -37,6 +37,7 @@ __all__ = [
     "segment_masses",
     "segment_centres",
     "stability",
+    "margin_and_line",
     "stability_margin",
     "support_moments",
 ]
@@ -184,12 +185,18 @@ def stability_margin(footprint: Footprint, F, M) -> np.ndarray:
     origin: the least signed distance of the centre of pressure to a tipping line (NaN where
     F_z ≤ 0). The same as :func:`stability`'s ``margin`` without the per-body split, so it
     needs no poses and little memory (for sweeps of millions of poses)."""
+    return margin_and_line(footprint, F, M)[0]
+
+
+def margin_and_line(footprint: Footprint, F, M) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`stability_margin` (N,) [m] and the index (N,) into :data:`TIPPING_LINES` of the
+    line that sets it (the nearest)."""
     F, M = np.atleast_2d(np.asarray(F, dtype=float)), np.atleast_2d(np.asarray(M, dtype=float))
     S = support_moments(footprint, F, M)
     fz = np.where(F[:, 2] > 0, F[:, 2], np.nan)
     dist = S / fz[:, None]
     crit = np.argmin(np.where(np.isnan(dist), np.inf, dist), axis=1)
-    return dist[np.arange(len(crit)), crit]
+    return dist[np.arange(len(crit)), crit], crit
 
 
 def stability(exc: Excavator, footprint: Footprint, angles, F, M) -> StabilityResult:

@@ -17,22 +17,33 @@ from ..errors import GridError
 from ..model import Excavator
 from ..workspace.statics import Chain, frames
 from .cycle_drives import sidecar_hydraulics
-from .stability import stability_margin
+from .stability import TIPPING_LINES, margin_and_line
 
-__all__ = ["StabilityMap", "add_sweep_stability", "stability_map"]
+__all__ = ["FLAT_MARGIN", "StabilityMap", "add_sweep_stability", "flat_note", "stability_map"]
+
+#: [m] a map whose least margins span less than this is flat: its values print alike to the
+#: figure's 2 decimals, and a colour scale over them would show rounding, not the machine
+FLAT_MARGIN = 0.005
 
 
 @dataclass(frozen=True)
 class StabilityMap:
     """Least static stability margin [m] per tip cell (nh, nr) over every pose swept (NaN
     where no pose reaches); ``radius``, ``height`` the cell centres [m]; ``margin`` (N,) per
-    pose; ``min_index`` the pose of the least margin."""
+    pose; ``min_index`` the pose of the least margin; ``lines`` the tipping lines
+    (:data:`~.stability.TIPPING_LINES` names) that set the margin of some pose."""
 
     radius: np.ndarray
     height: np.ndarray
     cell_margin: np.ndarray
     margin: np.ndarray
     min_index: int
+    lines: tuple[str, ...] = ()
+
+    @property
+    def flat(self) -> bool:
+        """True where the least margins span less than :data:`FLAT_MARGIN` [m]."""
+        return bool(np.nanmax(self.cell_margin) - np.nanmin(self.cell_margin) < FLAT_MARGIN)
 
     def summary(self, result) -> dict:
         i = self.min_index
@@ -62,8 +73,9 @@ def stability_map(
     # (5 GB for a 9-swing-angle sweep at the default resolution) and is not needed here
     sup = result.support
     margin = np.empty(len(sup))
+    line = np.empty(len(sup), dtype=np.int64)
     for i in range(0, len(sup), chunk):
-        margin[i : i + chunk] = stability_margin(
+        margin[i : i + chunk], line[i : i + chunk] = margin_and_line(
             footprint, sup[i : i + chunk, :3], sup[i : i + chunk, 3:]
         )
     tip = result.tip
@@ -88,6 +100,26 @@ def stability_map(
         cell_margin=grid,
         margin=margin,
         min_index=int(np.nanargmin(margin)),
+        lines=tuple(TIPPING_LINES[k] for k in np.unique(line[ok])),
+    )
+
+
+def flat_note(smap: StabilityMap, footprint, swing) -> str:
+    """Why a flat map is flat, for its figure: the tipping lines that set the margin at every
+    pose (the centre of pressure moves parallel to them) and the swing angles [rad] swept."""
+    angles = ", ".join(f"{a:g}" for a in np.atleast_1d(np.asarray(swing, dtype=float)))
+    lo = float(np.nanmin(smap.cell_margin))
+    if {"left", "right"} >= set(smap.lines):
+        g = footprint.track_gauge / 2
+        return (
+            f"The side tipping lines (track centre lines, {g:.2f} m either side of the swing "
+            f"axis) set it at every pose: the centre of pressure stays {g - lo:.3f} m off the "
+            f"machine's centre line and moves only parallel to them.\n"
+            f"(swing angle(s) swept: {angles} rad)"
+        )
+    return (
+        f"The {' and '.join(smap.lines)} tipping line(s) set it at every pose.\n"
+        f"(swing angle(s) swept: {angles} rad)"
     )
 
 
@@ -113,8 +145,9 @@ def add_sweep_stability(exc: Excavator, result, folder: str | Path) -> Stability
             f"{exc.model.name}, payload {result.payload:,.0f} kg, "
             f"{len(result.grid.swing)} swing angle(s)"
         )
+        why = flat_note(smap, hyd.footprint, result.grid.swing) if smap.flat else None
         stability_map_figure(
-            smap.radius, smap.height, smap.cell_margin, title, result.envelope
+            smap.radius, smap.height, smap.cell_margin, title, result.envelope, note=why
         ).savefig(figs / "stability_margin.png", dpi=120)
         np.savez_compressed(
             folder / "stability_map.npz",

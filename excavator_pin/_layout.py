@@ -1,0 +1,43 @@
+"""Text layout for the figures: boxes of drawn texts, and dropping labels that would overlap.
+
+Used by the figure modules (matplotlib only, no physics): contour labels placed by matplotlib
+may crowd where the lines crowd; :func:`drop_overlapping` keeps the first of every group that
+overlaps and those inside their axes.
+"""
+
+from __future__ import annotations
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
+
+__all__ = ["drop_overlapping", "inside_box", "renderer"]
+
+
+def renderer(fig: Figure):
+    """A renderer for ``fig`` with its layout done (an Agg canvas attached if it has none)."""
+    if not isinstance(fig.canvas, FigureCanvasAgg):
+        FigureCanvasAgg(fig)
+    fig.canvas.draw()
+    return fig.canvas.get_renderer()
+
+
+def inside_box(box: Bbox, outer: Bbox) -> bool:
+    """True where ``box`` lies within ``outer`` (display units)."""
+    return box.x0 >= outer.x0 and box.y0 >= outer.y0 and box.x1 <= outer.x1 and box.y1 <= outer.y1
+
+
+def drop_overlapping(fig: Figure, texts, pad: float = 1.0) -> list:
+    """Remove from ``fig`` each of ``texts`` (in order) whose box, grown by ``pad`` [px],
+    overlaps the box of one kept before it or leaves its axes; returns the texts kept."""
+    r = renderer(fig)
+    kept, boxes = [], []
+    for t in texts:
+        box = t.get_window_extent(r).padded(pad)
+        inside = t.axes is None or inside_box(box, t.axes.bbox)
+        if inside and not any(box.overlaps(b) for b in boxes):
+            kept.append(t)
+            boxes.append(box)
+        else:
+            t.remove()
+    return kept
