@@ -223,6 +223,31 @@ def compare(
 
 # -- figures ---------------------------------------------------------------------------------
 _COLOURS = ("#1f4e79", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#16a085", "#7f8c8d")
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+_HATCHES = ("", "//", "..", "xx", "\\\\", "oo", "++")
+
+
+def _solid(k: int, n: int) -> dict:
+    """Line style of model k of n, solid: its own colour and marker, the first drawn widest,
+    markers staggered, so that models with equal results stay visible one behind another."""
+    return {
+        "color": _COLOURS[k % len(_COLOURS)],
+        "lw": 1.2 + 1.6 * (n - 1 - k) / max(n - 1, 1),
+        "marker": _MARKERS[k % len(_MARKERS)],
+        "ms": 4.5,
+        "markevery": (0.16 * (k + 0.5) / max(n, 1), 0.16),
+    }
+
+
+def _dashed(k: int, n: int) -> dict:
+    """Line style of model k of n, dashed: dashes interleaved with the other models' (each
+    model in its own gap), so that equal curves show every colour in turn."""
+    dash = 5.0
+    return {
+        "color": _COLOURS[k % len(_COLOURS)],
+        "lw": 1.0,
+        "ls": (dash * k, (dash, dash * (n - 1) if n > 1 else dash)),
+    }
 
 
 def _shade_operations(ax, run: ModelRun, label: bool) -> None:
@@ -241,24 +266,21 @@ def _time_figure(
     for ax, (j, role) in zip(axes, enumerate(JOINT_ROLES), strict=True):
         if done:
             _shade_operations(ax, done[0], label=j < 2)  # names along the top row
-        for run, colour in zip(runs, itertools.cycle(_COLOURS)):
+        for k, run in enumerate(runs):
             if not run.reachable:
                 continue
             r = run.result
             ax.plot(
                 r.t,
                 getattr(r, field)[:, j] * scale,
-                color=colour,
-                lw=1.4,
+                **_solid(k, len(runs)),
                 label=f"{run.label}" + (" dynamic" if static else ""),
             )
             if static:
                 ax.plot(
                     r.t,
                     r.M_static[:, j] * scale,
-                    color=colour,
-                    lw=1.0,
-                    ls="--",
+                    **_dashed(k, len(runs)),
                     label=f"{run.label} static",
                 )
         ax.axhline(0.0, color="k", lw=0.6)
@@ -289,7 +311,8 @@ def _peaks_figure(df: pd.DataFrame) -> Figure:
         if not rows["reachable"].all():
             label = f"{label} (task out of reach)"
         off = x - 0.4 + width * (k + 0.5)
-        ax_m.bar(off, rows["M_dynamic_peak"] / 1e3, width, color=colour, label=label)
+        hatch = {"hatch": _HATCHES[k % len(_HATCHES)], "edgecolor": "white", "lw": 0}
+        ax_m.bar(off, rows["M_dynamic_peak"] / 1e3, width, color=colour, label=label, **hatch)
         ax_m.bar(
             off,
             rows["M_static_peak"] / 1e3,
@@ -298,8 +321,8 @@ def _peaks_figure(df: pd.DataFrame) -> Figure:
             alpha=0.7,
             edgecolor=colour,
         )
-        ax_p.bar(off, rows["P_peak"] / 1e3, width, color=colour, label=label)
-        ax_e.bar(off, rows["energy"] / 1e3, width, color=colour, label=label)
+        ax_p.bar(off, rows["P_peak"] / 1e3, width, color=colour, label=label, **hatch)
+        ax_e.bar(off, rows["energy"] / 1e3, width, color=colour, label=label, **hatch)
     for ax, what in (
         (ax_m, "peak |driving moment| [kN·m]\n(narrow white bar: static)"),
         (ax_p, "peak |power| [kW]"),
@@ -323,21 +346,23 @@ def _peaks_figure(df: pd.DataFrame) -> Figure:
 def _envelope_figure(runs: list[ModelRun]) -> Figure:
     fig = Figure(figsize=(8, 8.5), layout="constrained")
     ax = fig.subplots()
-    for run, colour in zip(runs, itertools.cycle(_COLOURS)):
+    n = len(runs)
+    for k, run in enumerate(runs):
         env = run.envelope
         tag = "" if run.reachable else " (task out of reach)"
+        style = _solid(k, n) | {"markevery": (0.05 * (k + 0.5) / n, 0.05)}
+        if not run.reachable:
+            style["ls"] = ":"
         ax.plot(
             env.radius,
             env.height,
-            color=colour,
-            lw=1.5,
-            ls="-" if run.reachable else ":",
+            **style,
             label=f"{run.label}: reach {env.max_reach_ground:.2f} m, depth "
             f"{env.max_digging_depth:.2f} m{tag}",
         )
         if run.reachable:
             r = run.result
-            ax.plot(r.chain_radius[:, -1], r.chain_height[:, -1], color=colour, lw=0.8, alpha=0.7)
+            ax.plot(r.chain_radius[:, -1], r.chain_height[:, -1], **_dashed(k, n) | {"lw": 1.0})
     task = runs[0].task
     ax.plot(
         [task.dig.radius],
@@ -360,7 +385,7 @@ def _envelope_figure(runs: list[ModelRun]) -> Figure:
     ax.set_ylabel("height above ground [m]")
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, loc="outside lower center", ncols=2)
-    ax.set_title("Working ranges in the digging plane (thin: tip path of the cycle)", fontsize=11)
+    ax.set_title("Working ranges in the digging plane (dashed: tip path of the cycle)", fontsize=11)
     return fig
 
 
