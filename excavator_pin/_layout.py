@@ -11,7 +11,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
 
-__all__ = ["drop_overlapping", "inside_box", "renderer"]
+__all__ = ["clear_clabel", "drop_overlapping", "inside_box", "renderer"]
 
 
 def renderer(fig: Figure):
@@ -41,3 +41,15 @@ def drop_overlapping(fig: Figure, texts, pad: float = 1.0) -> list:
         else:
             t.remove()
     return kept
+
+
+def clear_clabel(fig: Figure, cs, *, inline: bool = True, **kwargs) -> list:
+    """Label the contour set ``cs`` (``kwargs`` as ``clabel``'s) with no label overlapping
+    another or leaving its axes: matplotlib places them, those that crowd are dropped, and
+    the rest are placed again at the same points (cut into their lines if ``inline``)."""
+    first = drop_overlapping(fig, cs.clabel(inline=False, **kwargs))
+    where = [t.get_position() for t in first]
+    for t in first:
+        t.remove()
+    cs.labelTexts, cs.labelCValues = [], []
+    return list(cs.clabel(manual=where, inline=inline, **kwargs)) if where else []

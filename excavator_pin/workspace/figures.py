@@ -18,6 +18,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 from matplotlib.ticker import MultipleLocator
 
+from .._layout import clear_clabel
 from .loads import DiggingForce, WorldWrench
 
 __all__ = [
@@ -125,7 +126,6 @@ def _draw(ax, result, joint: str, *, colorbar_host, compact: bool = False):
             alpha=0.7,
         )
         labelled = inner if inner.size <= 8 else inner[1::2]
-        ax.clabel(cs, levels=labelled, fmt="%g", fontsize=7 if compact else 8, inline=True)
     else:
         cs = None
     clip = draw_working_range(ax, result.envelope, (r[0], r[-1]), h[0])
@@ -165,6 +165,8 @@ def _draw(ax, result, joint: str, *, colorbar_host, compact: bool = False):
         mesh, ax=ax, shrink=0.8, pad=0.02, ticks=bounds, spacing="proportional"
     )
     bar.set_label(f"largest |M$_{{\\mathrm{{{joint}}}}}$| [kN·m]")
+    if cs is not None:  # last: the labels that would overlap in the final layout are dropped
+        clear_clabel(ax.get_figure(), cs, levels=labelled, fmt="%g", fontsize=7 if compact else 8)
     return ax
 
 
