@@ -18,7 +18,7 @@ def renderer(fig: Figure):
     """A renderer for ``fig`` with its layout done (an Agg canvas attached if it has none)."""
     if not isinstance(fig.canvas, FigureCanvasAgg):
         FigureCanvasAgg(fig)
-    fig.canvas.draw()
+    fig.draw_without_rendering()  # the layout, without rasterising the maps
     return fig.canvas.get_renderer()
 
 
