@@ -1,9 +1,10 @@
 """Figures of the ratings, as an excavator brochure shows them (matplotlib, no physics here).
 
-Every function takes results (:class:`~.lift_capacity.LiftCapacity`,
-:class:`~.digging_force.ToolForce`, :class:`~.hydraulics.DriveStates`, …) and returns a
-``matplotlib.figure.Figure``; nothing is recomputed. Display units are the brochure's (kg,
-kN, MPa, L/min); the data stay SI.
+The ISO 10567 lift chart and lift-capacity map, the ISO 6015 digging forces (against the joint
+angle and over the working range) and the cylinders over the joint ranges. Every function
+takes results (:class:`~.iso10567.LiftCapacity`, :class:`~.iso6015.ToolForce`,
+:class:`~.hydraulics.Hydraulics`) and returns a ``matplotlib.figure.Figure``; nothing is
+recomputed. Display units are the brochure's (kg, kN, MPa); the data stay SI.
 """
 
 from __future__ import annotations
@@ -12,21 +13,19 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
+from .._layout import drop_overlapping
 from ..model.excavator import JOINT_ROLES
-from .hydraulics import CYLINDER_ROLES, DriveStates, Hydraulics
+from .hydraulics import CYLINDER_ROLES, Hydraulics
 from .iso6015 import ToolForce
 from .iso10567 import DIRECTIONS, LiftCapacity
-from .stability import TIPPING_LINES, Footprint, StabilityResult
+from .stability import Footprint
 
 __all__ = [
-    "cycle_drives_figure",
     "cylinder_figure",
     "digging_force_figure",
     "digging_force_map_figure",
     "lift_chart_figure",
     "lift_map_figure",
-    "stability_figure",
-    "stability_map_figure",
 ]
 
 _LIMIT_COLOURS = {
@@ -122,8 +121,9 @@ def lift_map_figure(
 ) -> Figure:
     """Rated capacity over radius × height, over the front and the side: filled contours,
     labelled lines [kg], hydraulic-limited region hatched; optional boom/arm polyline (k, 2)."""
-    fig = Figure(figsize=(11, 5.6))
+    fig = Figure(figsize=(11, 5.6), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
+    labels = []
     R, H = np.meshgrid(lc.radius, lc.height)
     vmax = np.nanmax(lc.rated)
     step = 1000.0 if vmax < 20000 else 5000.0
@@ -132,10 +132,12 @@ def lift_map_figure(
     for d, (ax, name) in enumerate(zip(axs, DIRECTIONS, strict=True)):
         z = lc.rated[d]
         cf = ax.contourf(R, H, z, levels=levels, cmap="YlOrBr")
-        # lines (and labels) at every other band: close in and low, where the capacity
-        # climbs fast, lines at every band crowded and their labels overlapped
+        # lines at every other band; labels on a white box over the line (not cut into it),
+        # so that those crowding close in and low, where the capacity climbs fast, can go
         cs = ax.contour(R, H, z, levels=levels[2::2], colors="k", linewidths=0.6)
-        ax.clabel(cs, fmt=lambda v: f"{v:,.0f}", fontsize=7, inline_spacing=2)
+        for t in ax.clabel(cs, fmt=lambda v: f"{v:,.0f}", fontsize=7, inline=False):
+            t.set_bbox({"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+            labels.append(t)
         hyd = np.where(np.isfinite(z), (lc.limit[d] == "hydraulic").astype(float), np.nan)
         with np.errstate(invalid="ignore"):
             ax.contourf(R, H, hyd, levels=[0.5, 1.5], colors="none", hatches=["..."])
@@ -168,12 +170,13 @@ def lift_map_figure(
         ax.grid(alpha=0.3)
     axs[0].legend(fontsize=7, loc="upper left")
     axs[0].set_ylabel("load point (bucket pivot) height [m]")
-    cb = fig.colorbar(cf, ax=list(axs), shrink=0.8, pad=0.02)
+    cb = fig.colorbar(cf, ax=list(axs), shrink=0.8, pad=0.02, format="{x:,.0f}")
     cb.set_label("rated lift capacity [kg]")
     fig.suptitle(
         f"{title}: ISO 10567 rated lift capacity (dotted: hydraulic limit, else tipping)",
         fontsize=11,
     )
+    drop_overlapping(fig, labels)
     return fig
 
 
@@ -225,12 +228,55 @@ def digging_force_figure(bucket: ToolForce, arm: ToolForce, title: str) -> Figur
     return fig
 
 
+#: marker per limit on the digging-force map ("relief": the acting cylinder's, a dot)
+_LIMIT_MARKERS = {
+    "relief": "o",
+    "hydraulic:boom": "s",
+    "hydraulic:arm": "p",
+    "hydraulic:bucket": "h",
+    "tipping": "^",
+    "slipping": "D",
+}
+_MARKER_PT = 6.0  # [pt] marker size on the digging-force map
+_STAR_PT = 16.0  # [pt] the maximum's star
+
+
+def _limit_kind(name: str, kind: str) -> str:
+    return "relief" if name == f"hydraulic:{kind}" else name
+
+
+def _limit_label(limit: str, kind: str) -> str:
+    if limit == "relief":
+        return f"{kind} cylinder at relief"
+    if limit.startswith("hydraulic:"):
+        return f"limited by the {limit.split(':')[1]} cylinder (holding)"
+    return f"limited by {limit}"
+
+
+def thin_points(xy: np.ndarray, order: np.ndarray, spacing: float) -> np.ndarray:
+    """Indices of the points (n, 2) kept, taken in ``order``, each at least ``spacing`` from
+    every one kept before it (same units as ``xy``): markers that do not overlap."""
+    kept: list[int] = []
+    for i in order:
+        if not kept or np.min(np.hypot(*(xy[kept] - xy[i]).T)) >= spacing:
+            kept.append(int(i))
+    return np.array(kept, dtype=int)
+
+
 def digging_force_map_figure(bucket: ToolForce, arm: ToolForce, title: str) -> Figure:
-    """The available digging force over the working range, one dot per boom/arm pose, both
-    at the cutting edge (where ISO 6015 defines the force; the bucket's at its best bucket
-    angle); ringed where a limit other than the acting cylinder's relief governs."""
-    fig = Figure(figsize=(12, 6.2), layout="constrained")
+    """The available digging force over the working range at the cutting edge (where ISO 6015
+    defines the force; the bucket's at its best bucket angle), one marker per boom/arm pose:
+    colour the force (0 to the maximum), shape the limit that governs. Where poses crowd
+    closer than a marker, the strongest is drawn, and none under the maximum's star (markers
+    never overlap; the count drawn is in the panel's title)."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    fig = Figure(figsize=(12, 6.6), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
+    panels = []
+    z_all = np.concatenate([bucket.tip[:, 2], arm.tip[:, 2]])
     for ax, tf in zip(axs, (bucket, arm), strict=True):
         key = np.round(tf.angles[:, 1:3], 9)
         _, inv = np.unique(key, axis=0, return_inverse=True)
@@ -238,48 +284,82 @@ def digging_force_map_figure(bucket: ToolForce, arm: ToolForce, title: str) -> F
         order = np.lexsort((tf.force, inv))  # within each pose group, force ascending
         last = np.r_[np.flatnonzero(np.diff(inv[order])), len(order) - 1]
         idx = order[last]  # the best bucket angle of each group
-        where = tf.tip  # the cutting edge, for both panels
+        tip = tf.tip[idx]
+        r = np.hypot(tip[:, 0], tip[:, 1]) * np.where(tip[:, 0] < 0, -1.0, 1.0)
         f = tf.force[idx] / 1e3
-        sc = ax.scatter(
-            where[idx, 0], where[idx, 2], c=f, s=16, cmap="viridis", vmin=0, vmax=np.nanmax(f)
-        )
-        for name, col in _LIMIT_COLOURS.items():
-            m = tf.limit[idx] == name
-            if m.any() and name != f"hydraulic:{tf.kind}":
-                ax.scatter(
-                    where[idx[m], 0],
-                    where[idx[m], 2],
-                    s=42,
-                    facecolors="none",
-                    edgecolors=col,
-                    lw=0.9,
-                    label=f"limited by {name}",
-                )
-        ax.plot(
-            *where[tf.best, [0, 2]],
+        norm = Normalize(vmin=0.0, vmax=float(np.nanmax(f)))
+        kinds = np.array([_limit_kind(x, tf.kind) for x in tf.limit[idx]])
+        handles = [
+            Line2D(
+                [], [], marker=m, ls="none", mfc="0.75", mec="0.3", label=_limit_label(k, tf.kind)
+            )
+            for k, m in _LIMIT_MARKERS.items()
+            if (kinds == k).any()
+        ]
+        best_r = np.hypot(*tf.tip[tf.best, :2]) * (-1.0 if tf.tip[tf.best, 0] < 0 else 1.0)
+        (star,) = ax.plot(
+            best_r,
+            tf.tip[tf.best, 2],
             "*",
-            ms=16,
+            ms=_STAR_PT,
             color="r",
+            mec="k",
+            ls="none",
+            zorder=5,
             label=f"ISO 6015 maximum {tf.max_force / 1e3:.1f} kN",
         )
         ax.axhline(0.0, color="0.3", lw=1)
+        ax.set_xlim(np.nanmin(r) - 0.6, np.nanmax(r) + 0.6)
+        ax.set_ylim(np.nanmin(z_all) - 0.6, np.nanmax(z_all) + 0.6)
         ax.set_aspect("equal")
-        ax.set_xlabel("cutting edge x [m]")
-        ax.set_ylabel("cutting edge height [m]")
+        ax.set_xlabel("cutting-edge radius from the swing axis [m]")
+        ax.set_ylabel("cutting-edge height above the ground [m]")
         ax.yaxis.set_tick_params(labelleft=True)
-        ax.set_title(
-            f"{tf.kind} digging force" + (" (best bucket angle)" if tf.kind == "bucket" else "")
-        )
         ax.legend(
-            fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncols=2, frameon=False
-        )  # below the axes, off the dots
+            handles=[*handles, star],
+            fontsize=7,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.1),
+            ncols=2,
+            frameon=False,
+        )  # below the axes, off the markers
         ax.grid(alpha=0.3)
-        fig.colorbar(sc, ax=ax, shrink=0.8, label="available force [kN]")
-    fig.suptitle(
-        f"{title}: ISO 6015 digging force over the working range (plain dots: the "
-        f"acting cylinder's relief governs)",
-        fontsize=11,
-    )
+        fig.colorbar(
+            ScalarMappable(norm=norm, cmap="viridis"),
+            ax=ax,
+            shrink=0.8,
+            label=f"available {tf.kind} digging force [kN]",
+        )
+        head = f"{tf.kind} digging force" + (" (best bucket angle)" if tf.kind == "bucket" else "")
+        ax.set_title(f"{head}\n{len(r)} of {len(r)} poses drawn", fontsize=10)  # 2 lines now
+        panels.append((ax, head, r, tip[:, 2], f, kinds, norm, (best_r, tf.tip[tf.best, 2])))
+    fig.draw_without_rendering()  # the final axes sizes: marker spacing in points
+    for ax, head, r, z, f, kinds, norm, best in panels:
+        pt = 72.0 / fig.dpi
+        xy = ax.transData.transform(np.c_[r, z]) * pt  # [pt]
+        star = ax.transData.transform(np.array([best])) * pt
+        clear = np.hypot(*(xy - star).T) >= 0.6 * (_STAR_PT + _MARKER_PT)  # off the star
+        ok = np.flatnonzero(np.isfinite(f) & np.isfinite(xy).all(axis=1) & clear)
+        kept = thin_points(xy[ok], np.argsort(-f[ok]), 1.3 * _MARKER_PT)
+        kept = ok[kept]
+        for k, m in _LIMIT_MARKERS.items():
+            sel = kept[kinds[kept] == k]
+            if len(sel):
+                ax.scatter(
+                    r[sel],
+                    z[sel],
+                    c=f[sel],
+                    s=_MARKER_PT**2,
+                    marker=m,
+                    cmap="viridis",
+                    norm=norm,
+                    edgecolors="none",
+                )
+        ax.set_title(
+            f"{head}\n{len(kept)} of {len(r)} poses drawn (where they crowd: the strongest)",
+            fontsize=10,
+        )
+    fig.suptitle(f"{title}: ISO 6015 digging force over the working range", fontsize=11)
     return fig
 
 
@@ -318,190 +398,4 @@ def cylinder_figure(hyd: Hydraulics, lower: np.ndarray, upper: np.ndarray, title
         ax.grid(alpha=0.3)
     fig.suptitle(f"{title}: cylinders over the joint ranges", fontsize=11)
     fig.tight_layout()
-    return fig
-
-
-def cycle_drives_figure(t: np.ndarray, states: DriveStates, hyd: Hydraulics, title: str) -> Figure:
-    """Over a cycle: working-side pressures against relief, flows, pump power and flow."""
-    fig = Figure(figsize=(12, 8))
-    axs = fig.subplots(3, 1, sharex=True)
-    reliefs: dict[float, list[str]] = {}  # one dashed line and label per relief pressure
-    for k, role in enumerate(CYLINDER_ROLES):
-        axs[0].plot(t, states.p[:, k] / 1e6, label=f"{role} cylinder")
-        reliefs.setdefault(hyd.cylinder(role).relief_pressure / 1e6, []).append(role)
-        axs[1].plot(t, states.Q[:, k] * 6e4, label=f"{role}")
-    for relief, roles in reliefs.items():
-        axs[0].axhline(relief, color="0.3", ls="--", lw=0.8)
-        axs[0].text(
-            t[0],
-            relief,
-            f" {', '.join(roles)} relief {relief:.1f} MPa",
-            fontsize=7,
-            va="bottom",
-            color="0.3",
-        )
-    (line,) = axs[0].plot(t, states.p_swing / 1e6, label="swing motor")
-    axs[0].axhline(hyd.swing.relief_pressure / 1e6, color=line.get_color(), ls="--", lw=0.8)
-    axs[0].text(
-        t[0],
-        hyd.swing.relief_pressure / 1e6,
-        f" swing relief {hyd.swing.relief_pressure / 1e6:.1f} MPa",
-        fontsize=7,
-        va="bottom",
-        color=line.get_color(),
-    )
-    axs[1].plot(t, states.Q_swing * 6e4, label="swing")
-    axs[0].set_ylabel("working pressure [MPa]\n(dashed: relief)")
-    axs[1].set_ylabel("flow [L/min]\n(+ extending)")
-    axs[2].plot(t, states.P_pump / 1e3, color="k", label="pump hydraulic power")
-    axs[2].plot(t, states.P_shaft / 1e3, color="0.5", ls="--", label="pump shaft power")
-    ax2 = axs[2].twinx()
-    ax2.plot(t, states.Q_pump * 6e4, color="#1f77b4", lw=1, label="pump flow")
-    ax2.axhline(hyd.pump.max_flow * 6e4, color="#1f77b4", ls=":", lw=1)
-    ax2.set_ylabel("pump flow [L/min]\n(dotted: maximum)", color="#1f77b4")
-    axs[2].set_ylabel("power [kW]")
-    axs[2].set_xlabel("time [s]")
-    for ax in axs:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper right")
-    fig.suptitle(f"{title}: cylinders, swing drive and pump over the cycle", fontsize=11)
-    fig.tight_layout()
-    return fig
-
-
-def stability_figure(
-    t: np.ndarray, st: StabilityResult, footprint: Footprint, title: str
-) -> Figure:
-    """Stability margin over time (and the ratio), and the centre of pressure's path over the
-    tipping rectangle and the tracks."""
-    fig = Figure(figsize=(12, 4.8))
-    gs = fig.add_gridspec(1, 3)
-    ax = fig.add_subplot(gs[0, :2])
-    ax.plot(t, st.margin, color="k", lw=1.5, label="margin (nearest tipping line)")
-    i = int(np.nanargmin(st.margin))
-    ax.plot(
-        t[i],
-        st.margin[i],
-        "v",
-        color="r",
-        ms=9,
-        label=f"minimum {st.margin[i]:.2f} m ({TIPPING_LINES[st.critical[i]]})",
-    )
-    ax.axhline(0, color="r", lw=1, ls="--")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("stability margin [m]")
-    ax.grid(alpha=0.3)
-    ax2 = ax.twinx()
-    ax2.plot(
-        t,
-        np.clip(st.ratio, 0.5, 100),
-        color="#1f77b4",
-        lw=1,
-        label="ratio M_stab / M_tip (right axis)",
-    )
-    ax2.set_yscale("log")
-    ax2.set_ylim(0.5, 120)
-    ax2.axhline(1.0, color="#1f77b4", lw=0.8, ls=":")
-    ax2.set_ylabel(
-        "stabilising / tipping moment about that line [-]\n(log; 100 = nothing tips)",
-        color="#1f77b4",
-    )
-    # one legend for both axes, above the plot: inside it would cover the curves
-    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
-    ax.legend(
-        handles=handles,
-        fontsize=8,
-        loc="lower left",
-        bbox_to_anchor=(0.0, 1.01),
-        ncols=3,
-        borderaxespad=0.0,
-        frameon=False,
-    )
-    ax = fig.add_subplot(gs[0, 2])
-    for outline in footprint.track_outlines():
-        ax.fill(outline[:, 0], outline[:, 1], color="0.85")
-    poly = footprint.tipping_polygon()
-    ax.plot(poly[:, 0], poly[:, 1], "r--", lw=1, label="tipping lines")
-    sc = ax.scatter(st.cop[:, 0], st.cop[:, 1], c=t, s=4, cmap="viridis")
-    fig.colorbar(sc, ax=ax, label="time [s]")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (forward)")
-    ax.set_ylabel("y [m] (left)")
-    ax.set_title("centre of pressure", fontsize=9)
-    ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"{title}: stability from the support reaction", fontsize=11)
-    fig.tight_layout()
-    return fig
-
-
-def stability_map_figure(
-    radius: np.ndarray, height: np.ndarray, margin: np.ndarray, title: str, envelope=None
-) -> Figure:
-    """Least stability margin [m] per tip cell over every pose swept (all swing and bucket
-    angles of the sweep), over tip radius × height; the colours span the data (where some
-    cells tip, a diverging scale centred on 0, red below, with the 0 line drawn); with the
-    sweep's ``envelope`` (:class:`~excavator_pin.model.working_range.Envelope`) also the working
-    range and the ground, as on the moment maps."""
-    from matplotlib.colors import Normalize, TwoSlopeNorm
-
-    from ..workspace.figures import draw_working_range
-
-    fig = Figure(figsize=(8, 6.8), layout="constrained")
-    ax = fig.add_subplot()
-    lo, hi = float(np.nanmin(margin)), float(np.nanmax(margin))
-    if lo < 0:  # some cells tip: red below 0, green above, 0 at the centre colour
-        cmap, norm = "RdYlGn", TwoSlopeNorm(0.0, vmin=lo, vmax=max(hi, -lo * 1e-3))
-    else:  # nothing tips: a sequential scale over the data (light = least margin),
-        # at least 0.1 m wide so that a margin constant to rounding shows as one colour
-        pad = max(0.1 - (hi - lo), 0.0) / 2
-        cmap, norm = "YlGn", Normalize(vmin=max(lo - pad, 0.0), vmax=hi + pad)
-    pc = ax.pcolormesh(
-        radius,
-        height,
-        np.ma.masked_invalid(margin),
-        cmap=cmap,
-        norm=norm,
-        shading="nearest",
-        rasterized=True,
-    )
-    cell = float(radius[1] - radius[0]) if len(radius) > 1 else 0.25
-    r_lo, r_hi = radius[0] - cell / 2, radius[-1] + cell / 2
-    h_lo, h_hi = height[0] - cell / 2, height[-1] + cell / 2
-    if envelope is not None:
-        clip = draw_working_range(ax, envelope, (r_lo, r_hi), h_lo)
-        pc.set_clip_path(clip)
-        r_lo, r_hi = min(r_lo, np.min(envelope.radius)), max(r_hi, np.max(envelope.radius))
-        h_lo, h_hi = min(h_lo, np.min(envelope.height)), max(h_hi, np.max(envelope.height))
-    else:
-        ax.axhline(0, color="0.3", lw=1, label="ground (z = 0)")
-    if lo < 0:
-        ax.contour(
-            radius, height, np.nan_to_num(margin, nan=hi), levels=[0.0], colors="r", linewidths=1.2
-        )
-        ax.plot([], [], color="r", lw=1.2, label="margin = 0 (red side: tips)")
-    i = np.unravel_index(np.nanargmin(margin), margin.shape)
-    ax.plot(
-        radius[i[1]],
-        height[i[0]],
-        "v",
-        color="k",
-        mec="white",
-        ms=10,
-        ls="none",
-        clip_on=False,
-        label=f"least margin {margin[i]:.2f} m",
-    )
-    pad = 0.5  # [m] round the data, so the marker and the envelope sit inside the frame
-    ax.set_xlim(min(r_lo, -0.5) - pad, r_hi + pad)
-    ax.set_ylim(h_lo - pad, h_hi + pad)
-    ax.set_aspect("equal")
-    ax.set_xlabel("tip radius from the swing axis [m] (negative: behind)")
-    ax.set_ylabel("tip height above the ground [m]")
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncols=2, frameon=False)
-    label = "least stability margin [m]" + (
-        " (< 0, red: tips)" if lo < 0 else " (all > 0: nothing tips)"
-    )
-    fig.colorbar(pc, ax=ax, shrink=0.85, label=label)
-    ax.set_title(f"static stability margin over the working range\n{title}", fontsize=10)
-    ax.grid(alpha=0.3)
     return fig
