@@ -17,7 +17,7 @@ from PIL import Image
 
 import excavator_pin
 from excavator_pin.cycle.dynamics import simulate
-from excavator_pin.viewer.scene import Viewer
+from excavator_pin.viewer import Viewer
 
 DRAWN = 0.02  # share of pixels that must change when the model is drawn
 MOVED = 0.01  # share of pixels that must change between two poses

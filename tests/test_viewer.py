@@ -24,7 +24,7 @@ import umsgpack
 import excavator_pin
 from excavator_pin.errors import ViewerError
 from excavator_pin.model.kinematics import envelope as kin_envelope
-from excavator_pin.viewer.scene import Viewer, export_html
+from excavator_pin.viewer import Viewer, export_html
 
 
 def synthetic_cycle(exc, n: int = 801, duration: float = 8.0) -> SimpleNamespace:
@@ -119,7 +119,7 @@ def test_server_ends_when_the_block_raises(exc):
 def test_server_ends_when_its_python_is_killed():
     code = textwrap.dedent("""
         import os, signal, excavator_pin
-        from excavator_pin.viewer.scene import Viewer
+        from excavator_pin.viewer import Viewer
         v = Viewer(excavator_pin.load())
         print(v._server.proc.pid, flush=True)
         os.kill(os.getpid(), signal.SIGKILL)
@@ -136,7 +136,7 @@ def test_server_ends_when_its_python_is_killed():
 def test_atexit_ends_a_viewer_left_open():
     code = textwrap.dedent("""
         import excavator_pin
-        from excavator_pin.viewer.scene import Viewer
+        from excavator_pin.viewer import Viewer
         v = Viewer(excavator_pin.load())
         print(v._server.proc.pid, flush=True)
     """)  # exits without close()

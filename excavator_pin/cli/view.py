@@ -8,7 +8,7 @@ import threading
 from pathlib import Path
 
 from ..errors import ViewerError
-from ..viewer.scene import COLOUR_BY, Viewer
+from ..viewer import COLOUR_BY, Viewer
 from . import CliError, add_model_args, load_model
 
 

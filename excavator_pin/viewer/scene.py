@@ -12,7 +12,8 @@ digging plane and, on request, every segment coloured by its driving moment's sh
 offline); ``file.html#t=7.5`` opens it paused at t = 7.5 s. :meth:`Viewer.notebook` shows the
 scene in Jupyter without any server round trip from the browser.
 
-meshcat 0.3.2 has traps that this module keeps from its users:
+meshcat 0.3.2 has traps that this module keeps from its users (with :mod:`.server`, the server
+process and its timeouts, and :mod:`.page`, the offline page):
 
 - ``Visualizer.wait()`` wedges the connection: never called (:meth:`Viewer.image` waits instead).
 - ``Visualizer.close()`` raises: the viewer starts and ends its server process itself, also on
@@ -30,23 +31,13 @@ shapes).
 
 from __future__ import annotations
 
-import atexit
-import base64
-import collections
-import contextlib
 import html
 import math
-import os
-import re
-import signal
-import subprocess
-import sys
-import threading
 import time
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
     warnings.simplefilter("ignore", DeprecationWarning)
@@ -55,274 +46,27 @@ with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq modu
 import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
-import umsgpack
-import zmq
-from meshcat.visualizer import ViewerWindow
 
 from ..errors import ExcavatorPinError, ViewerError
 from ..model import kinematics
 from ..model.kinematics import Envelope
 from ..model.loader import Excavator
+from . import overlays
+from .overlays import OVERLAY, TIP_PATH_COLOUR
+from .page import iframe, in_order, write_page
+from .server import Server, Window, clients
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..cycle.dynamics import CycleResult
 
-__all__ = ["COLOUR_BY", "Viewer", "export_html"]
+__all__ = ["COLOUR_BY", "Viewer"]
 
 #: the result fields :meth:`Viewer.animate` can colour the segments by
 COLOUR_BY = ("M_dynamic", "M_static", "P")
 
 _ROOT = "excavator"  # Pinocchio's root node name in the scene
-_OVERLAY = "/meshcat/excavator_pin"  # our own objects: tip path, force, payload, envelope
 _CAMERA = "/Cameras/default"
 _FOV = 35.0  # vertical field of view of the side camera [deg]
-_TIP_PATH_COLOUR = 0xC0392B
-_FORCE_COLOUR = 0xE74C3C
-_PAYLOAD_COLOUR = 0x7B5B3A
-_ENVELOPE_COLOUR = 0x1F4E79
-
-# The server runs meshcat's own zmqserver, plus a thread that ends it when its parent dies,
-# so even a killed Python (SIGKILL, a crashed kernel) leaves no server behind.
-_SERVER_CODE = r"""
-import os, runpy, sys, threading, time
-parent = int(sys.argv[1])
-def _watch():
-    while os.getppid() == parent:
-        time.sleep(0.5)
-    os._exit(0)
-threading.Thread(target=_watch, daemon=True).start()
-sys.argv = ["meshcat-server"]
-runpy.run_module("meshcat.servers.zmqserver", run_name="__main__", alter_sys=True)
-"""
-
-_LIVE: set[_Server] = set()  # servers still running, for the atexit sweep
-
-
-class _Server:
-    """One meshcat-server subprocess: started with a timeout, ended for sure."""
-
-    def __init__(self, timeout: float) -> None:
-        env = dict(os.environ)
-        env["PYTHONPATH"] = os.pathsep.join(
-            p for p in (str(Path(meshcat.__file__).parents[1]), env.get("PYTHONPATH")) if p
-        )
-        self.proc = subprocess.Popen(
-            [sys.executable, "-u", "-c", _SERVER_CODE, str(os.getpid())],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            env=env,
-            start_new_session=True,
-        )  # Ctrl-C in a terminal or notebook does not reach it
-        self.log: collections.deque[str] = collections.deque(maxlen=50)
-        self.zmq_url = self.web_url = None
-        ready = threading.Event()
-        self._reader = threading.Thread(target=self._drain, args=(ready,), daemon=True)
-        self._reader.start()
-        _LIVE.add(self)
-        if not ready.wait(timeout) or self.web_url is None:
-            tail = " | ".join(self.log) or "(no output)"
-            self.stop()
-            raise ViewerError(f"the meshcat server did not start within {timeout:g} s: {tail}")
-
-    def _drain(self, ready: threading.Event) -> None:
-        # Read the server's output until it ends: the URLs first, then anything (kept short),
-        # so a full pipe never blocks the server.
-        with self.proc.stdout as out:
-            for raw in out:
-                line = raw.decode("utf-8", "replace").strip()
-                self.log.append(line)
-                if line.startswith("zmq_url="):
-                    self.zmq_url = line.partition("=")[2]
-                elif line.startswith("web_url="):
-                    self.web_url = line.partition("=")[2]
-                    ready.set()
-        ready.set()
-
-    def stop(self) -> None:
-        """End the server process (and its process group); idempotent."""
-        proc = self.proc
-        if proc.poll() is None:
-            try:
-                os.killpg(proc.pid, signal.SIGTERM)
-            except (ProcessLookupError, PermissionError, AttributeError):
-                proc.terminate()
-            try:
-                proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=5)
-        if self._reader is not threading.current_thread():
-            self._reader.join(timeout=5)  # it ends at the pipe's end of file, closing it
-        _LIVE.discard(self)
-
-
-@atexit.register
-def _stop_all_servers() -> None:
-    for server in list(_LIVE):
-        server.stop()
-
-
-class _Window(ViewerWindow):
-    """meshcat's ViewerWindow on a server we started, with every request under a timeout."""
-
-    def __init__(self, zmq_url: str, web_url: str, timeout: float) -> None:
-        # ViewerWindow.__init__ would start its own server or ask for the URL without a
-        # timeout (and print); we know both URLs already.
-        self.server_proc = None
-        self.zmq_url, self.web_url = zmq_url, web_url
-        self.timeout = timeout
-        self.zmq_socket = None
-        self.connect_zmq()
-
-    def connect_zmq(self) -> None:
-        if self.zmq_socket is not None:
-            self.zmq_socket.close(linger=0)
-        sock = self.context.socket(zmq.REQ)
-        ms = int(self.timeout * 1000)
-        sock.setsockopt(zmq.LINGER, 0)
-        sock.setsockopt(zmq.RCVTIMEO, ms)
-        sock.setsockopt(zmq.SNDTIMEO, ms)
-        sock.connect(self.zmq_url)
-        self.zmq_socket = sock
-
-    def _request(self, what: str, call, *args, timeout: float | None = None):
-        if self.zmq_socket is None:
-            raise ViewerError(f"the viewer is closed; cannot {what}")
-        if timeout is not None:
-            self.zmq_socket.setsockopt(zmq.RCVTIMEO, int(timeout * 1000))
-        try:
-            return call(*args)
-        except zmq.Again:
-            self.connect_zmq()  # a REQ socket that missed its reply cannot be used again
-            raise ViewerError(
-                f"the meshcat server at {self.web_url} did not answer within "
-                f"{timeout or self.timeout:g} s while trying to {what}"
-            ) from None
-        except zmq.ZMQError as exc:
-            raise ViewerError(f"meshcat connection failed while trying to {what}: {exc}") from None
-        finally:
-            if timeout is not None and self.zmq_socket is not None:
-                self.zmq_socket.setsockopt(zmq.RCVTIMEO, int(self.timeout * 1000))
-
-    def send(self, command) -> None:
-        self._request("send a scene command", super().send, command)
-
-    def get_scene(self) -> str:
-        return self._request("get the scene", super().get_scene)
-
-    def get_image(self, timeout: float | None = None):
-        return self._request(
-            "capture an image (is a browser showing the page?)", super().get_image, timeout=timeout
-        )
-
-    def wait(self):  # meshcat 0.3.2: wedges the connection
-        raise ViewerError(
-            "waiting for a browser is not supported (meshcat 0.3.2's wait() wedges "
-            "the connection); Viewer.image() waits for a browser with a timeout"
-        )
-
-    def close(self) -> None:
-        if self.zmq_socket is not None:
-            self.zmq_socket.close(linger=0)
-            self.zmq_socket = None
-
-
-def _clients(web_url: str) -> int | None:
-    """Open TCP connections to the page's port (a browser showing it has at least one), or
-    None where the kernel's table cannot be read (not Linux)."""
-    port = int(re.search(r":(\d+)/", web_url).group(1))
-    count, readable = 0, False
-    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
-        try:
-            lines = Path(table).read_text().splitlines()[1:]
-        except OSError:
-            continue
-        readable = True
-        for line in lines:
-            fields = line.split()
-            if int(fields[1].rpartition(":")[2], 16) == port and fields[3] == "01":
-                count += 1  # local end on the page's port, state ESTABLISHED
-    return count if readable else None
-
-
-def _to_int_colour(rgb: Sequence[float]) -> int:
-    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in rgb[:3])
-    return (r << 16) + (g << 8) + b
-
-
-def _rotation_y_to(direction: np.ndarray) -> np.ndarray:
-    """A rotation taking the local +y axis (meshcat's cylinder axis) onto ``direction``."""
-    y = direction / np.linalg.norm(direction)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(y[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
-    x = np.cross(y, helper)
-    x /= np.linalg.norm(x)
-    z = np.cross(x, y)
-    return np.column_stack([x, y, z])
-
-
-def _transform(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, :3] = rotation
-    t[:3, 3] = position
-    return t
-
-
-def _line(points: np.ndarray, colour: int) -> mg.Line:
-    return mg.Line(
-        mg.PointsGeometry(np.asarray(points, dtype=np.float32).T),
-        mg.LineBasicMaterial(color=colour, linewidth=2),
-    )
-
-
-_COMMAND = re.compile(
-    r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)\s*'
-    r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
-    r"\.then\(buffer => viewer\.handle_command_bytearray"
-    r"\(new Uint8Array\(buffer\)\)\);"
-)
-
-_SEEK_JS = """
-function excavatorPinSeek() {
-  var m = /(?:^#|&)t=([-+0-9.eE]+)/.exec(window.location.hash);
-  if (!m || viewer.animator.actions.length === 0) { return; }
-  viewer.animator.play();
-  viewer.animator.pause();
-  viewer.animator.seek(parseFloat(m[1]));
-}
-excavatorPinSeek();
-window.addEventListener("hashchange", excavatorPinSeek);
-"""
-
-
-def _in_order(page: str) -> str:
-    """meshcat's static page with its commands run one after the other, animation last.
-
-    meshcat 0.3.2 writes one asynchronous ``fetch`` per command, the animation (a root-node
-    property) first; an animation track bound before its object exists animates nothing.
-    Here the commands run synchronously in scene order with the animations moved to the end,
-    and ``#t=SECONDS`` in the address pauses the animation at that time.
-    """
-    found = list(_COMMAND.finditer(page))
-    if not found:
-        raise ViewerError(
-            "meshcat's static HTML has an unexpected layout (no scene commands "
-            "found); this meshcat version is not supported by excavator_pin"
-        )
-    blobs = [m.group(1) for m in found]
-    kinds = [umsgpack.unpackb(base64.b64decode(b)).get("type") for b in blobs]
-    ordered = [b for b, k in zip(blobs, kinds, strict=True) if k != "set_animation"] + [
-        b for b, k in zip(blobs, kinds, strict=True) if k == "set_animation"
-    ]
-    script = (
-        "var excavatorPinCommands = [\n" + ",\n".join(f'"{b}"' for b in ordered) + "];\n"
-        "for (var i = 0; i < excavatorPinCommands.length; i++) {\n"
-        "  var bytes = Uint8Array.from(atob(excavatorPinCommands[i]), "
-        "function (c) { return c.charCodeAt(0); });\n"
-        "  viewer.handle_command_bytearray(bytes);\n}\n" + _SEEK_JS
-    )
-    start, end = found[0].start(), found[-1].end()
-    return page[:start] + script + page[end:]
 
 
 class Viewer:
@@ -338,9 +82,9 @@ class Viewer:
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
             raise ViewerError(f"timeout must be a positive number of seconds, got {timeout!r}")
         self.excavator = excavator
-        self._server = _Server(timeout)
+        self._server = Server(timeout)
         try:
-            self._window = _Window(self._server.zmq_url, self._server.web_url, timeout)
+            self._window = Window(self._server.zmq_url, self._server.web_url, timeout)
             self._vis = meshcat.Visualizer(window=self._window)
             # imported here: pinocchio.visualize pulls in trimesh and viser (~0.7 s), which
             # every CLI start would otherwise pay
@@ -485,7 +229,7 @@ class Viewer:
 
     def clear_overlays(self) -> None:
         """Remove the tip path, force arrow, payload, envelope and the animation."""
-        self._vis[_OVERLAY].delete()
+        self._vis[OVERLAY].delete()
         if self._has_animation:
             self._vis.set_animation(meshcat.animation.Animation(), play=False)
             self._has_animation = False
@@ -567,9 +311,9 @@ class Viewer:
             vis[node].set_transform(tr)
         tips, payloads = np.array(tips), np.array(payloads)
 
-        vis[_OVERLAY + "/tip_path"].set_object(_line(tips, _TIP_PATH_COLOUR))
-        self._force_arrow(anim, tips, W, force_length)
-        self._payload(anim, payloads, m_payload, float(np.median(bucket_sizes)))
+        vis[OVERLAY + "/tip_path"].set_object(overlays.line(tips, TIP_PATH_COLOUR))
+        overlays.force_arrow(vis, anim, tips, W, force_length)
+        overlays.payload(vis, anim, payloads, m_payload, float(np.median(bucket_sizes)))
         points = [*corners, tips]
         if envelope is not False:
             k_peak = int(np.argmax(np.linalg.norm(W, axis=1))) if np.any(W) else 0
@@ -579,107 +323,26 @@ class Viewer:
             self.draw_envelope(envelope, swing)  # context: it may reach beyond the picture
         if colour_by is not None:
             full = np.asarray(getattr(result, colour_by), dtype=float)
-            self._colour_segments(anim, full[idx], np.abs(full).max(axis=0))
+            overlays.colour_segments(vis, anim, self._viz, exc, full[idx], np.abs(full).max(axis=0))
         self._frame_camera(np.vstack(points))
         vis.set_animation(anim, play=play, repetitions=1)
         self._has_animation = True
-
-    def _force_arrow(self, anim, tips: np.ndarray, W: np.ndarray, length: float) -> None:
-        """An arrow from the tip along W, its shaft ``length`` · |W| / max |W| long [m]."""
-        node = _OVERLAY + "/force"
-        head, radius = 0.5, 0.09
-        material = mg.MeshLambertMaterial(color=_FORCE_COLOUR)
-        self._vis[node + "/shaft"].set_object(mg.Cylinder(1.0, radius), material)
-        self._vis[node + "/head"].set_object(
-            mg.Cylinder(head, radiusTop=0.0, radiusBottom=2.8 * radius), material
-        )
-        magnitude = np.linalg.norm(W, axis=1)
-        peak = float(magnitude.max()) if magnitude.size else 0.0
-        self._vis[node].set_property("visible", False)  # until the animation shows it
-        for k, (tip, w, size) in enumerate(zip(tips, W, magnitude, strict=True)):
-            shown = peak > 0 and size > 1e-6 * peak
-            shaft = max(length * size / peak, 1e-3) if shown else 1e-3
-            rotation = _rotation_y_to(w) if shown else np.eye(3)
-            with anim.at_frame(self._vis, k) as frame:
-                frame[node].set_transform(_transform(rotation, tip))
-                frame[node].set_property("visible", "boolean", bool(shown))
-                frame[node + "/shaft"].set_transform(_transform(np.eye(3), [0.0, shaft / 2, 0.0]))
-                frame[node + "/shaft"].set_property("scale", "vector3", [1.0, shaft, 1.0])
-                frame[node + "/head"].set_transform(
-                    _transform(np.eye(3), [0.0, shaft + head / 2, 0.0])
-                )
-
-    def _payload(self, anim, positions: np.ndarray, mass: np.ndarray, bucket: float) -> None:
-        """Soil in the bucket: a sphere, volume ∝ payload mass, the largest ≈ the bucket's size."""
-        node = _OVERLAY + "/payload"
-        radius = 0.32 * bucket
-        self._vis[node].set_object(mg.Sphere(radius), mg.MeshLambertMaterial(color=_PAYLOAD_COLOUR))
-        peak = float(mass.max()) if mass.size else 0.0
-        self._vis[node].set_property("visible", False)
-        for k, (p, m) in enumerate(zip(positions, mass, strict=True)):
-            s = float(np.cbrt(m / peak)) if peak > 0 else 0.0
-            with anim.at_frame(self._vis, k) as frame:
-                frame[node].set_transform(_transform(np.eye(3), p))
-                frame[node].set_property("visible", "boolean", bool(s > 1e-3))
-                frame[node].set_property("scale", "vector3", [max(s, 1e-3)] * 3)
 
     def draw_envelope(self, envelope: Envelope | np.ndarray, swing: float = 0.0) -> np.ndarray:
         """Draw a working-range boundary in the vertical plane at swing angle ``swing`` [rad]
         about the world z axis (the swing axis): an
         :class:`~excavator_pin.model.kinematics.Envelope` or (M, 2) points (radius from the
         swing axis [m], height above ground [m]). Returns the line's world points (M, 3) [m]."""
-        if isinstance(envelope, Envelope):
-            envelope = np.column_stack([envelope.radius, envelope.height])
-        env = np.asarray(envelope, dtype=float)
-        if env.ndim != 2 or env.shape[1] != 2 or len(env) < 2 or not np.all(np.isfinite(env)):
-            raise ViewerError(
-                f"envelope must be finite (M, 2) points (radius, height) [m], got shape {env.shape}"
-            )
-        pts = np.column_stack([env[:, 0] * math.cos(swing), env[:, 0] * math.sin(swing), env[:, 1]])
-        self._vis[_OVERLAY + "/envelope"].set_object(_line(pts, _ENVELOPE_COLOUR))
-        return pts
-
-    def _colour_segments(self, anim, values: np.ndarray, peak: np.ndarray) -> None:
-        """Colour each moving segment by |value| / peak of its joint, frame by frame."""
-        from matplotlib import colormaps
-
-        cmap = colormaps["YlOrRd"]
-        exc, viz = self.excavator, self._viz
-        share = np.abs(values) / np.where(peak > 0, peak, 1.0)
-        for geom in viz.visual_model.geometryObjects:
-            if geom.parentJoint not in exc.joint_ids:
-                continue
-            j = exc.joint_ids.index(geom.parentJoint)
-            node = viz.getViewerNodeName(geom, pin.GeometryType.VISUAL) + "/<object>"
-            for k, s in enumerate(share[:, j]):
-                with anim.at_frame(self._vis, k) as frame:
-                    frame[node].set_property(
-                        "material.color", "color", [float(c) for c in cmap(0.15 + 0.85 * s)[:3]]
-                    )
+        return overlays.envelope_line(self._vis, envelope, swing)
 
     # -- output ----------------------------------------------------------------------------
     def static_html(self) -> str:
         """The scene (and its animation) as one self-contained HTML page; opens offline."""
-        return _in_order(self._vis.static_html())
+        return in_order(self._vis.static_html())
 
     def save_html(self, path: str | Path) -> Path:
         """Write :meth:`static_html` to ``path`` (whole or not at all); returns the path."""
-        path = Path(path)
-        if path.is_dir():
-            raise ViewerError(
-                f"cannot write the scene to {path}: it is a directory; give a "
-                f"file name such as {path / 'cycle.html'}"
-            )
-        page = self.static_html()
-        tmp = path.with_name(f".{path.name}.part")
-        try:
-            tmp.write_text(page, encoding="utf-8")
-            tmp.replace(path)
-        except OSError as exc:
-            with contextlib.suppress(OSError):  # e.g. NotADirectoryError under a file
-                tmp.unlink(missing_ok=True)
-            raise ViewerError(f"cannot write the scene to {path}: {exc.strerror or exc}") from None
-        return path
+        return write_page(self.static_html(), path)
 
     def image(self, timeout: float = 20.0) -> np.ndarray:
         """The page's canvas as an (H, W, 4) uint8 RGBA array.
@@ -689,7 +352,7 @@ class Viewer:
         return without one), so no request is sent before a browser is connected.
         """
         deadline = time.monotonic() + timeout
-        while _clients(self.url) == 0:
+        while clients(self.url) == 0:
             if time.monotonic() > deadline:
                 raise ViewerError(
                     f"no browser is showing {self.url} (waited {timeout:g} s); "
@@ -714,12 +377,7 @@ class Viewer:
         return HTML(self._iframe(height))
 
     def _iframe(self, height: int) -> str:
-        return (
-            f'<div style="height: {int(height)}px; width: 100%; resize: both; '
-            f'overflow: hidden">'
-            f'<iframe srcdoc="{html.escape(self.static_html(), quote=True)}" '
-            f'style="width: 100%; height: 100%; border: none"></iframe></div>'
-        )
+        return iframe(self.static_html(), height)
 
     def _repr_html_(self) -> str:
         return self._iframe(480)
@@ -727,21 +385,3 @@ class Viewer:
     def __repr__(self) -> str:
         state = "closed" if self.closed else self.url
         return f"<Viewer of {self.excavator.model.name!r} at {state}>"
-
-
-def export_html(
-    excavator: Excavator,
-    path: str | Path,
-    result: CycleResult | None = None,
-    *,
-    angles: Sequence[float] | None = None,
-    **animate_options: Any,
-) -> Path:
-    """Write a self-contained HTML scene: the animated ``result`` if given (options as
-    :meth:`Viewer.animate`), else the pose ``angles`` [rad] (default all zero)."""
-    with Viewer(excavator) as viewer:
-        if result is not None:
-            viewer.animate(result, **animate_options)
-        else:
-            viewer.show(np.zeros(4) if angles is None else angles)
-        return viewer.save_html(path)

@@ -1,0 +1,129 @@
+"""The offline HTML page of a scene: meshcat's static page made to run in order and seekable.
+
+:func:`in_order` rewrites meshcat's self-contained page (its JavaScript inlined, so it opens
+offline) to run the scene commands one after the other with the animation last, and to open
+paused at ``#t=SECONDS``; :func:`write_page` writes a page whole or not at all; :func:`iframe`
+embeds a page in another (``srcdoc``, no server round trip); :func:`export_html` is the one-call
+route from a model (and a cycle result) to a file.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import html
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import umsgpack
+
+from ..errors import ViewerError
+from ..model.loader import Excavator
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..cycle.dynamics import CycleResult
+
+__all__ = ["export_html", "iframe", "in_order", "write_page"]
+
+_COMMAND = re.compile(
+    r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)\s*'
+    r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
+    r"\.then\(buffer => viewer\.handle_command_bytearray"
+    r"\(new Uint8Array\(buffer\)\)\);"
+)
+
+_SEEK_JS = """
+function excavatorPinSeek() {
+  var m = /(?:^#|&)t=([-+0-9.eE]+)/.exec(window.location.hash);
+  if (!m || viewer.animator.actions.length === 0) { return; }
+  viewer.animator.play();
+  viewer.animator.pause();
+  viewer.animator.seek(parseFloat(m[1]));
+}
+excavatorPinSeek();
+window.addEventListener("hashchange", excavatorPinSeek);
+"""
+
+
+def in_order(page: str) -> str:
+    """meshcat's static page with its commands run one after the other, animation last.
+
+    meshcat 0.3.2 writes one asynchronous ``fetch`` per command, the animation (a root-node
+    property) first; an animation track bound before its object exists animates nothing.
+    Here the commands run synchronously in scene order with the animations moved to the end,
+    and ``#t=SECONDS`` in the address pauses the animation at that time.
+    """
+    found = list(_COMMAND.finditer(page))
+    if not found:
+        raise ViewerError(
+            "meshcat's static HTML has an unexpected layout (no scene commands "
+            "found); this meshcat version is not supported by excavator_pin"
+        )
+    blobs = [m.group(1) for m in found]
+    kinds = [umsgpack.unpackb(base64.b64decode(b)).get("type") for b in blobs]
+    ordered = [b for b, k in zip(blobs, kinds, strict=True) if k != "set_animation"] + [
+        b for b, k in zip(blobs, kinds, strict=True) if k == "set_animation"
+    ]
+    script = (
+        "var excavatorPinCommands = [\n" + ",\n".join(f'"{b}"' for b in ordered) + "];\n"
+        "for (var i = 0; i < excavatorPinCommands.length; i++) {\n"
+        "  var bytes = Uint8Array.from(atob(excavatorPinCommands[i]), "
+        "function (c) { return c.charCodeAt(0); });\n"
+        "  viewer.handle_command_bytearray(bytes);\n}\n" + _SEEK_JS
+    )
+    start, end = found[0].start(), found[-1].end()
+    return page[:start] + script + page[end:]
+
+
+def write_page(page: str, path: str | Path, what: str = "the scene") -> Path:
+    """Write the HTML text ``page`` to ``path`` (whole or not at all); returns the path."""
+    path = Path(path)
+    if path.is_dir():
+        raise ViewerError(
+            f"cannot write {what} to {path}: it is a directory; give a "
+            f"file name such as {path / 'cycle.html'}"
+        )
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        tmp.write_text(page, encoding="utf-8")
+        tmp.replace(path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):  # e.g. NotADirectoryError under a file
+            tmp.unlink(missing_ok=True)
+        raise ViewerError(f"cannot write {what} to {path}: {exc.strerror or exc}") from None
+    return path
+
+
+def iframe(page: str, height: int, *, title: str = "3-D scene") -> str:
+    """``page`` embedded as an inline frame (``srcdoc``) ``height`` [px] high, resizable."""
+    return (
+        f'<div style="height: {int(height)}px; width: 100%; resize: both; '
+        f'overflow: hidden">'
+        f'<iframe title="{html.escape(title, quote=True)}" '
+        f'srcdoc="{html.escape(page, quote=True)}" '
+        f'style="width: 100%; height: 100%; border: none"></iframe></div>'
+    )
+
+
+def export_html(
+    excavator: Excavator,
+    path: str | Path,
+    result: CycleResult | None = None,
+    *,
+    angles: Sequence[float] | None = None,
+    **animate_options: Any,
+) -> Path:
+    """Write a self-contained HTML scene: the animated ``result`` if given (options as
+    :meth:`~excavator_pin.viewer.scene.Viewer.animate`), else the pose ``angles`` [rad]
+    (default all zero)."""
+    from .scene import Viewer  # scene uses this module: imported when called
+
+    with Viewer(excavator) as viewer:
+        if result is not None:
+            viewer.animate(result, **animate_options)
+        else:
+            viewer.show(np.zeros(4) if angles is None else angles)
+        return viewer.save_html(path)
