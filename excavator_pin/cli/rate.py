@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ..drives.figures import (
     cylinder_figure,
@@ -19,12 +21,18 @@ from ..drives.figures import (
     lift_chart_figure,
     lift_map_figure,
 )
-from ..drives.hydraulics import load_hydraulics
-from ..drives.iso6015 import iso6015
-from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
+from ..drives.hydraulics import Hydraulics, load_hydraulics
+from ..drives.iso6015 import ToolForce, iso6015
+from ..drives.iso10567 import (
+    DEFAULT_HEIGHTS,
+    DEFAULT_RADII,
+    LiftCapacity,
+    lift_capacity,
+    load_point_pose,
+)
 from ..drives.stability import segment_masses
 from ..model import kinematics as kin
-from ..model.loader import JOINT_ROLES
+from ..model.loader import JOINT_ROLES, Excavator
 from . import CliError, add_model_args, check_out, load_model, output_dir
 
 
@@ -131,6 +139,55 @@ def _print_chart(lc) -> None:
         print(f"  {h:+9.1f} " + "  ".join(cells) + "   " + " /".join(vals) + reach)
 
 
+@dataclass(frozen=True)
+class Ratings:
+    """What ``rate`` computes: the ISO 6015 digging forces (``bucket``, ``arm``), the ISO 10567
+    lift chart at the asked radii and heights (``lift``) and on a fine grid for the map
+    (``fine``), the boom's pivots at the map's reference load point (x, z) [m] (None when it
+    is out of reach) and the bucket's mass [kg]."""
+
+    hydraulics: Hydraulics
+    bucket: ToolForce
+    arm: ToolForce
+    lift: LiftCapacity
+    fine: LiftCapacity
+    boom_path: np.ndarray | None
+    bucket_mass: float
+
+
+def ratings(
+    exc: Excavator,
+    hyd: Hydraulics,
+    grid: tuple[int, int, int] = (25, 25, 65),
+    radii=DEFAULT_RADII,
+    heights=DEFAULT_HEIGHTS,
+) -> Ratings:
+    """The ratings of ``rate`` (also used by ``report``)."""
+    bucket = iso6015(exc, hyd, "bucket", grid=grid)
+    arm = iso6015(exc, hyd, "arm", grid=grid)
+    lc = lift_capacity(exc, hyd, radii, heights)
+    fine = lift_capacity(exc, hyd, np.arange(1.0, 10.01, 0.25), np.arange(-7.0, 9.01, 0.25))
+    pose = load_point_pose(exc, 6.0, 1.5)
+    boom_path = None
+    if np.isfinite(pose[1]):
+        p = kin.placements(kin.chain(exc), pose[None, :]).p[0]
+        boom_path = p[1:4][:, [0, 2]]  # boom pivot, arm pivot, bucket pivot (x, z)
+    bucket_mass = float(segment_masses(exc)[0][4])
+    return Ratings(hyd, bucket, arm, lc, fine, boom_path, bucket_mass)
+
+
+def rating_figures(exc: Excavator, r: Ratings, name: str) -> dict[str, Figure]:
+    """The figures ``rate`` writes into figures/ (file name → figure), in order."""
+    hyd = r.hydraulics
+    return {
+        "lift_chart.png": lift_chart_figure(r.lift, f"{name}: lift capacity", r.bucket_mass),
+        "lift_capacity_map.png": lift_map_figure(r.fine, hyd.footprint, name, r.boom_path),
+        "digging_forces.png": digging_force_figure(r.bucket, r.arm, name),
+        "digging_force_map.png": digging_force_map_figure(r.bucket, r.arm, name),
+        "cylinders.png": cylinder_figure(hyd, exc.lower, exc.upper, name),
+    }
+
+
 def run(args) -> int:
     check_out(args.out)
     grid = _grid(args.grid)
@@ -142,8 +199,8 @@ def run(args) -> int:
     problems = hyd.check(exc)
     for msg in problems:
         print(f"warning: {msg}")
-    bucket = iso6015(exc, hyd, "bucket", grid=grid)
-    arm = iso6015(exc, hyd, "arm", grid=grid)
+    r = ratings(exc, hyd, grid, radii, heights)
+    bucket, arm, lc = r.bucket, r.arm, r.lift
     print(f"model: {exc.path}\nhydraulics: {hyd.source}")
     print("\nISO 6015 digging forces at the cutting edge (maximum over the poses):")
     for tf in (bucket, arm):
@@ -156,15 +213,8 @@ def run(args) -> int:
             f"{tf.max_limit:<16} (cylinder alone at relief: {tf.hydraulic_max / 1e3:.1f} kN)"
             f"   pose: {pose}"
         )
-    lc = lift_capacity(exc, hyd, radii, heights)
     _print_chart(lc)
-    fine = lift_capacity(exc, hyd, np.arange(1.0, 10.01, 0.25), np.arange(-7.0, 9.01, 0.25))
-    pose = load_point_pose(exc, 6.0, 1.5)
-    boom_path = None
-    if np.isfinite(pose[1]):
-        p = kin.placements(kin.chain(exc), pose[None, :]).p[0]
-        boom_path = p[1:4][:, [0, 2]]  # boom pivot, arm pivot, bucket pivot (x, z)
-    bucket_mass = float(segment_masses(exc)[0][4])
+    bucket_mass = r.bucket_mass
     summary = {
         "model": str(exc.path),
         "hydraulics": hyd.source,
@@ -196,13 +246,7 @@ def run(args) -> int:
         lc.to_dataframe().to_csv(tmp / "lift_capacity.csv", index=False)
         figs = tmp / "figures"
         figs.mkdir()
-        figures = {
-            "lift_chart.png": lift_chart_figure(lc, f"{name}: lift capacity", bucket_mass),
-            "lift_capacity_map.png": lift_map_figure(fine, hyd.footprint, name, boom_path),
-            "digging_forces.png": digging_force_figure(bucket, arm, name),
-            "digging_force_map.png": digging_force_map_figure(bucket, arm, name),
-            "cylinders.png": cylinder_figure(hyd, exc.lower, exc.upper, name),
-        }
+        figures = rating_figures(exc, r, name)
         for fname, fig in figures.items():
             fig.savefig(figs / fname, dpi=120)
     print(f"\nwrote {args.out}/summary.json, lift_capacity.csv, figures/ ({', '.join(figures)})")
