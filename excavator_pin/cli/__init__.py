@@ -22,7 +22,7 @@ from pathlib import Path
 from ..errors import ExcavatorPinError
 from ..model.loader import DEFAULT_ROLES, Excavator, load
 
-COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare")
+COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare", "report")
 
 
 class CliError(ExcavatorPinError):

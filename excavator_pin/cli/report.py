@@ -1,0 +1,121 @@
+"""``excavator-pin report``: one self-contained HTML page of a model and its digging cycle.
+
+Runs what ``info``, ``simulate`` and ``rate`` compute (with their code: the cycle, its figure
+2 a–d and drive figures, the ISO 6015 / ISO 10567 ratings and their figures) and ``view``'s
+animated scene, and hands the results to :func:`excavator_pin.viewer.report.write_report`,
+which writes ``DIR/report.html`` (opens offline).
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from . import add_model_args, check_out, load_model, output_dir
+
+OUTPUTS = ("report.html",)
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "report",
+        help="one self-contained HTML report: model, cycle, drives, ratings, 3-D viewer",
+        description="Write DIR/report.html, one page that opens offline: the segment table "
+        "(eq. 1) and joint limits, the working range (ISO 7135), the task's digging cycle "
+        "(figure 2 a–d), the drives over the cycle, the ISO 6015 digging forces and the "
+        "ISO 10567 lift chart, and the 3-D viewer of the cycle.",
+    )
+    add_model_args(p)
+    p.add_argument(
+        "--task", default=None, metavar="TOML", help="task file (default: the shipped 16 t cycle)"
+    )
+    p.add_argument(
+        "--hydraulics",
+        default=None,
+        metavar="PATH|none",
+        help="hydraulic sidecar, or none to leave out the drives and ratings "
+        "(default: <urdf stem>.hydraulics.toml beside the URDF, if there is one)",
+    )
+    p.add_argument(
+        "--out", default="out/report", metavar="DIR", help="output folder (default: out/report)"
+    )
+    p.add_argument(
+        "--no-viewer", action="store_true", help="leave out the 3-D viewer (a smaller page)"
+    )
+    p.set_defaults(func=run)
+
+
+def _hydraulics(exc, text: str | None):
+    """The sidecar named by ``--hydraulics`` (None: the URDF's, if any; ``none``: off)."""
+    from ..drives.cycle_drives import sidecar_hydraulics
+    from ..drives.hydraulics import load_hydraulics
+
+    if text is None:
+        return sidecar_hydraulics(exc)
+    if text.strip().lower() == "none":
+        return None
+    return load_hydraulics(exc, text)
+
+
+def run(args) -> int:
+    check_out(args.out)
+    exc = load_model(args)
+    hyd = _hydraulics(exc, args.hydraulics)
+
+    from ..cycle.dynamics import simulate
+    from ..cycle.figures import save_cycle_figures
+    from ..cycle.task import compare_characters, load_task
+    from ..drives.cycle_drives import cycle_drives, drive_summary, save_cycle_drive_figures
+    from ..model.kinematics import envelope
+    from ..viewer.report import write_report
+    from .rate import rating_figures, ratings
+
+    task = load_task(args.task)
+    result = simulate(exc, task)
+    env = envelope(exc, task.dig.swing)
+    drives = cycle_drives(exc, result, hyd) if hyd is not None else None
+    notes = list(result.summary.warnings)
+    if hyd is None:
+        notes.append(
+            "drives and ratings left out: --hydraulics none"
+            if args.hydraulics is not None
+            else drive_summary(exc, None)["drives_note"]
+        )
+    else:
+        notes += [f"hydraulics check: {m}" for m in hyd.check(exc)]
+    name = exc.model.name or (exc.path.stem if exc.path else "excavator")
+    with tempfile.TemporaryDirectory(prefix="excavator-pin-report-") as figdir:
+        paths = save_cycle_figures(result, figdir, env, compare_characters(exc, task))
+        paths += save_cycle_drive_figures(exc, drives, figdir)
+        rated = ratings(exc, hyd) if hyd is not None else None
+        if rated is not None:
+            for fname, fig in rating_figures(exc, rated, name).items():
+                fig.savefig(Path(figdir) / fname, dpi=120)
+                paths.append(Path(figdir) / fname)
+        figures = {p.name: p.read_bytes() for p in paths}
+    scene = None
+    if not args.no_viewer:
+        from ..viewer import Viewer
+
+        with Viewer(exc) as viewer:
+            viewer.animate(result)
+            scene = viewer.static_html()
+    with output_dir(args.out, OUTPUTS) as tmp:
+        path = write_report(
+            tmp / "report.html",
+            exc,
+            result,
+            env,
+            figures,
+            task_name=task.name,
+            drives=drives,
+            digging_forces=(rated.bucket, rated.arm) if rated else None,
+            lift=rated.lift if rated else None,
+            hydraulics=hyd,
+            scene=scene,
+            notes=notes,
+        )
+        size = path.stat().st_size
+    out = Path(args.out) / "report.html"
+    print(f"wrote {out} ({size / 1e6:.1f} MB, {len(figures)} figures)")
+    return 0
