@@ -52,11 +52,22 @@ def _stop(proc: subprocess.Popen) -> None:
         os.killpg(proc.pid, signal.SIGKILL)
 
 
-def screenshot(url: str, out: Path, timeout: float = 90.0) -> np.ndarray:
-    """Render ``url`` in a fresh headless Chromium; the PNG goes to ``out``; returns RGB."""
+def _flags(window: tuple[int, int] | None) -> list[str]:
+    if window is None:
+        return list(FLAGS)
+    return [f for f in FLAGS if not f.startswith("--window-size")] + [
+        f"--window-size={window[0]},{window[1]}"
+    ]
+
+
+def screenshot(
+    url: str, out: Path, timeout: float = 90.0, window: tuple[int, int] | None = None
+) -> np.ndarray:
+    """Render ``url`` in a fresh headless Chromium (``window``: width, height [px]; default
+    800 × 600); the PNG goes to ``out``; returns RGB."""
     profile = tempfile.mkdtemp(prefix="chromium-")
     proc = subprocess.Popen(
-        [str(CHROMIUM), *FLAGS, f"--user-data-dir={profile}", f"--screenshot={out}", url],
+        [str(CHROMIUM), *_flags(window), f"--user-data-dir={profile}", f"--screenshot={out}", url],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         start_new_session=True,
@@ -69,6 +80,25 @@ def screenshot(url: str, out: Path, timeout: float = 90.0) -> np.ndarray:
     if not out.is_file():
         raise RuntimeError(f"chromium wrote no screenshot of {url}: {err.decode()[-2000:]}")
     return np.asarray(Image.open(out).convert("RGB"))
+
+
+def dump_dom(url: str, timeout: float = 90.0) -> str:
+    """The DOM of ``url`` after it has loaded (its load handlers run), as HTML text."""
+    profile = tempfile.mkdtemp(prefix="chromium-")
+    proc = subprocess.Popen(
+        [str(CHROMIUM), *FLAGS, f"--user-data-dir={profile}", "--dump-dom", url],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    finally:
+        _stop(proc)
+        shutil.rmtree(profile, ignore_errors=True)
+    if not out:
+        raise RuntimeError(f"chromium dumped no DOM of {url}: {err.decode()[-2000:]}")
+    return out.decode("utf-8", "replace")
 
 
 @contextlib.contextmanager

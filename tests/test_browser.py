@@ -1,4 +1,5 @@
-"""The viewer in a real browser: headless Chromium renders the exported HTML and the live page.
+"""The viewer in a real browser: headless Chromium renders the exported HTML, the live page and
+the report (``excavator-pin report``: its embedded viewer and every figure).
 
 A scene that did not draw looks like meshcat's empty scene, so every screenshot is compared with
 the empty scene (same camera, model hidden); two poses of the cycle must differ as well. Under
@@ -8,7 +9,9 @@ the reason (install it with `apt-get install -y chromium`, as `.ci/run` does).
 
 from __future__ import annotations
 
+import html
 import os
+import re
 
 import _chromium
 import numpy as np
@@ -16,6 +19,7 @@ import pytest
 from PIL import Image
 
 import excavator_pin
+from excavator_pin.cli import main
 from excavator_pin.cycle.dynamics import simulate
 from excavator_pin.viewer import Viewer
 
@@ -102,3 +106,51 @@ def test_live_page_shows_the_model_and_follows_the_poses(exc, cycle, tmp_path):
     assert _chromium.changed(empty, first) > DRAWN
     assert _chromium.changed(empty, second) > DRAWN
     assert _chromium.changed(first, second) > MOVED
+
+
+@pytest.fixture(scope="module")
+def report(exc, cycle, tmp_path_factory):
+    """The report the command writes, and the same page with the viewer's scene emptied (the
+    model hidden and the overlays removed, the camera as in the report)."""
+    out = tmp_path_factory.mktemp("report")
+    assert main(["report", "--out", str(out / "out")]) == 0
+    page = out / "out" / "report.html"
+    with Viewer(exc) as viewer:
+        viewer.animate(cycle)
+        viewer.hide_model()
+        viewer.clear_overlays()
+        empty_scene = html.escape(viewer.static_html(), quote=True)
+    text = page.read_text(encoding="utf-8")
+    empty = out / "empty.html"
+    empty.write_text(
+        re.sub(r'srcdoc="[^"]*"', lambda _: f'srcdoc="{empty_scene}"', text), encoding="utf-8"
+    )
+    return page, empty
+
+
+def test_report_decodes_every_figure(report):
+    page, _ = report
+    n = page.read_text(encoding="utf-8").count("data-figure=")
+    assert n >= 10
+    body = re.search(r"<body[^>]*>", _chromium.dump_dom(page.as_uri())).group(0)
+    # set by the page's own script once loaded: images with naturalWidth > 0
+    assert f'data-figures="{n}"' in body and f'data-figures-decoded="{n}"' in body, body
+
+
+def test_report_draws_the_viewer(report):
+    page, empty = report
+    window = (1100, 1300)  # the viewer is the page's second section
+    shots = {
+        p.stem: _chromium.screenshot(p.as_uri(), p.with_suffix(".png"), window=window)
+        for p in (empty, page)
+    }
+    img = shots["empty"].astype(int)
+    sky = (img[..., 2] - img[..., 0] > 40) & (img[..., 2] > 120)  # meshcat's blue background
+    rows, cols = np.nonzero(sky)
+    assert rows.size > 0.15 * sky.size, "no 3-D viewer on the report's first screen"
+    box = np.s_[rows.min() : rows.max() + 1, cols.min() : cols.max() + 1]
+    _not_blank(shots["empty"][box])
+    assert _chromium.changed(shots["empty"][box], shots["report"][box]) > DRAWN
+    outside = np.ones(sky.shape, bool)
+    outside[box] = False  # the rest of the page is the same text and tables
+    assert _chromium.changed(shots["empty"][outside], shots["report"][outside]) < 0.001
