@@ -15,19 +15,17 @@ Numbers of the segment table and of the working range carry their exact value in
 from __future__ import annotations
 
 import base64
-import html
-import math
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ..model.kinematics import Envelope
-from ..model.loader import JOINT_ROLES, Excavator
-from ._report_style import SCRIPT, STYLE
+from ..model.loader import Excavator
+from . import report_tables as tables
 from .page import iframe, write_page
+from .report_style import SCRIPT, STYLE
+from .report_tables import esc
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..cycle.dynamics import CycleResult
@@ -65,294 +63,15 @@ _SECTIONS = {
 }
 
 
-def _esc(text: object) -> str:
-    return html.escape(str(text), quote=True)
-
-
-def _num(value: float | None, fmt: str = ".3f", key: str | None = None) -> str:
-    """A numeric table cell; ``key`` adds the exact value for checking."""
-    if value is None or not math.isfinite(float(value)):
-        return '<td class="num">–</td>'
-    attrs = f' data-key="{_esc(key)}" data-value="{float(value)!r}"' if key else ""
-    return f'<td class="num"{attrs}>{format(float(value), fmt)}</td>'
-
-
-def _table(head: Sequence[str], rows: Sequence[Sequence[str]], caption: str = "") -> str:
-    """``rows`` are lists of ready cells (``<td>…</td>``)."""
-    cap = f"<caption>{_esc(caption)}</caption>" if caption else ""
-    th = "".join(f"<th>{h}</th>" for h in head)
-    body = "".join("<tr>" + "".join(r) + "</tr>" for r in rows)
-    return f"<table>{cap}<thead><tr>{th}</tr></thead><tbody>{body}</tbody></table>"
-
-
-def _td(text: object) -> str:
-    return f"<td>{_esc(text)}</td>"
-
-
 def _figure(name: str, png: bytes) -> str:
     data = base64.b64encode(png).decode("ascii")
     cap = CAPTIONS.get(name, name)
     anchor = name.rsplit(".", 1)[0]
     return (
-        f'<figure id="{_esc(anchor)}"><img src="data:image/png;base64,{data}" '
-        f'alt="{_esc(cap)}" data-figure="{_esc(name)}">'
-        f"<figcaption>{_esc(cap)} <span class=file>({_esc(name)})</span></figcaption></figure>"
+        f'<figure id="{esc(anchor)}"><img src="data:image/png;base64,{data}" '
+        f'alt="{esc(cap)}" data-figure="{esc(name)}">'
+        f"<figcaption>{esc(cap)} <span class=file>({esc(name)})</span></figcaption></figure>"
     )
-
-
-def _model_section(exc: Excavator, result: CycleResult | None) -> str:
-    info = [
-        ("URDF", exc.path or "(in memory)"),
-        ("robot name", exc.model.name),
-        ("total mass", f"{exc.total_mass:,.1f} kg"),
-        ("Pinocchio", f"nq = {exc.model.nq}, nv = {exc.model.nv}"),
-        ("roles", ", ".join(f"{r} = {n}" for r, n in exc.roles.items())),
-    ]
-    rows = [[f"<th scope=row>{_esc(k)}</th>", _td(v)] for k, v in info]
-    limits = []
-    for role, name, lo, hi, v in zip(
-        JOINT_ROLES, exc.joint_names, exc.lower, exc.upper, exc.velocity_limit, strict=True
-    ):
-        cont = math.isinf(lo)
-        limits.append(
-            [_td(role), f"<td><code>{_esc(name)}</code></td>"]
-            + (
-                [_td("continuous"), _td("")]
-                if cont
-                else [_num(np.degrees(lo), ".1f"), _num(np.degrees(hi), ".1f")]
-            )
-            + [_num(v, ".3f")]
-        )
-    return (
-        '<table class="kv"><tbody>'
-        + "".join("<tr>" + "".join(r) + "</tr>" for r in rows)
-        + "</tbody></table>"
-        + _table(
-            ["role", "URDF joint", "lower [°]", "upper [°]", "speed limit [rad/s]"],
-            limits,
-            "Joint limits",
-        )
-    )
-
-
-def _segment_section(exc: Excavator) -> str:
-    rows = []
-    for s in exc.segments():
-        k = f"L{s.index}"
-        e = "–" if np.all(np.isnan(s.e)) else "(" + ", ".join(f"{x + 0.0:.0f}" for x in s.e) + ")"
-        rows.append(
-            [_td(k), _td(s.name), f"<td><code>{_esc(s.joint)}</code></td>"]
-            + [f'<td class="vec">{_esc(e)}</td>']
-            + [_num(x, "+.3f", f"{k}.s{c}") for c, x in zip("xyz", s.s, strict=True)]
-            + [_num(float(np.linalg.norm(s.s)), ".3f", f"{k}.length")]
-            + [_num(x, "+.3f", f"{k}.t{c}") for c, x in zip("xyz", s.t, strict=True)]
-            + [_num(s.m, ",.1f", f"{k}.m")]
-            + [_num(s.J[i, i], ",.1f", f"{k}.J{c}{c}") for i, c in enumerate("xyz")]
-        )
-    head = ["L<sub>i</sub>", "segment", "joint", "axis e"]
-    head += [f"s<sub>{c}</sub> [m]" for c in "xyz"] + ["|s| [m]"]
-    head += [f"t<sub>{c}</sub> [m]" for c in "xyz"] + ["m [kg]"]
-    head += [f"J<sub>{c}{c}</sub> [kg·m²]" for c in "xyz"]
-    return (
-        "<p>Segments L<sub>i</sub> = {e, s, t, m, J} of the paper's eq. (1) in their local "
-        "frames: e the joint axis, s the vector from joint O<sub>i</sub> to the next joint "
-        "(for the bucket: to the tip O<sub>w</sub>), |s| its length, t the vector to the "
-        "segment's centre of mass, m the mass, J the inertia about the centre of mass "
-        "(diagonal).</p>"
-        + _table(head, rows, f"Segment table, total mass {exc.total_mass:,.1f} kg")
-    )
-
-
-def _envelope_section(env: Envelope) -> str:
-    items = [
-        ("max_reach_ground", "maximum reach at ground level"),
-        ("max_digging_depth", "maximum digging depth"),
-        ("max_dump_height", "maximum dumping height (cutting edge)"),
-        ("max_cutting_height", "maximum cutting height"),
-        ("max_pivot_height", "maximum height of the bucket pivot"),
-    ]
-    rows = [[_td(label), _num(getattr(env, k), ".3f", k)] for k, label in items]
-    return (
-        "<p>Working range of the bucket tip in the digging plane at swing "
-        f"{math.degrees(env.swing):.1f}° for the joint limits of the model "
-        "(ISO 7135; the boundary is drawn in figure 2a and in the 3-D scene).</p>"
-        + _table(["ISO 7135 dimension", "value [m]"], rows, "Working range")
-    )
-
-
-def _cycle_section(result: CycleResult, task_name: str) -> str:
-    d = result.summary.to_dict()
-    facts = [
-        ("task", task_name or "–"),
-        ("cycle time", f"{d['cycle_time_s']:g} s ({d['samples']} samples at {d['rate_hz']:g} Hz)"),
-        ("profile, digging", f"{d['profile']}, {d['digging_kinematics']}"),
-        ("operations", ", ".join(f"{k} {a:g}–{b:g} s" for k, (a, b) in d["operations_s"].items())),
-    ]
-    cut = d["cut"]
-    facts += [
-        (
-            "cut",
-            f"{cut['volume_bank_m3']:.3f} m³ bank = {cut['volume_loose_m3']:.3f} m³ loose, "
-            f"bucket fill {cut['fill']:.2f} ({cut['fill_check']})",
-        ),
-        (
-            "payload, peak resistance",
-            f"{cut['payload_max_kg']:,.0f} kg, {cut['peak_resistance_N'] / 1e3:.1f} kN",
-        ),
-    ]
-    e = d["energy_total_J"]
-    facts.append(
-        (
-            "energy per cycle",
-            f"{e['positive'] / 1e3:.1f} kJ supplied, "
-            f"{e['regenerative'] / 1e3:.1f} kJ regenerative, {e['net'] / 1e3:.1f} kJ net",
-        )
-    )
-    kv = "".join(f"<tr><th scope=row>{_esc(k)}</th>{_td(v)}</tr>" for k, v in facts)
-    rows = []
-    for j in JOINT_ROLES:
-        rows.append(
-            [_td(j)]
-            + [_num((d["peak_moment_static_Nm"][j] or 0) / 1e3, ".1f")]
-            + [_num((d["peak_moment_dynamic_Nm"][j] or 0) / 1e3, ".1f")]
-            + [_num(d["dynamic_factor"][j], ".3f")]
-            + [_num(d["peak_power_W"][j] / 1e3, ".1f")]
-            + [_num(d["energy_positive_J"][j] / 1e3, ".1f")]
-            + [_num(d["energy_regenerative_J"][j] / 1e3, ".1f")]
-            + [_num(d["peak_rate_rad_s"][j], ".3f"), _num(d["velocity_limit_rad_s"][j], ".3f")]
-        )
-    head = [
-        "joint",
-        "peak M<sup>s</sup> [kN·m]",
-        "peak M<sup>d</sup> [kN·m]",
-        "M<sup>d</sup>/M<sup>s</sup> [-]",
-    ]
-    head += ["peak |P| [kW]", "E<sup>+</sup> [kJ]", "E<sup>−</sup> [kJ]"]
-    head += ["peak rate [rad/s]", "limit [rad/s]"]
-    return f'<table class="kv"><tbody>{kv}</tbody></table>' + _table(
-        head, rows, "Driving moments, power and energy per joint"
-    )
-
-
-def _drives_section(drives: CycleDrives) -> str:
-    s = drives.summary()
-    dr, st = s["drives"], s["stability"]
-    rows = [
-        [_td(r), _num(dr["cylinder_force_peak_N"][r] / 1e3, ".1f")]
-        + [_num(dr["cylinder_pressure_peak_Pa"][r] / 1e6, ".1f")]
-        + [_td(dr["over_relief_samples"][r]), _td(dr["out_of_stroke_samples"][r])]
-        for r in dr["cylinder_force_peak_N"]
-    ]
-    facts = [
-        ("hydraulics", dr["hydraulics"]),
-        (
-            "pump power",
-            f"{s['pump_power_peak_W'] / 1e3:.1f} kW peak, "
-            f"{s['pump_power_mean_W'] / 1e3:.1f} kW mean",
-        ),
-        (
-            "pump flow",
-            f"{dr['pump_flow_peak_m3_s'] * 6e4:.1f} L/min peak "
-            f"({dr['over_pump_flow_samples']} samples over the pump's flow)",
-        ),
-        (
-            "swing drive",
-            f"{dr['swing_pressure_peak_Pa'] / 1e6:.1f} MPa peak "
-            f"({dr['over_relief_samples'].get('swing', 0)} samples over relief)",
-        ),
-        (
-            "stability",
-            f"least margin {st['stability_margin_min_m']:.3f} m at "
-            f"t = {st['stability_margin_min_t_s']:.2f} s (tipping line: "
-            f"{st['stability_tipping_line']}), least ratio {st['stability_ratio_min']:.2f}",
-        ),
-    ]
-    kv = "".join(f"<tr><th scope=row>{_esc(k)}</th>{_td(v)}</tr>" for k, v in facts)
-    head = ["cylinder", "peak force [kN]", "peak pressure [MPa]"]
-    head += ["samples over relief", "samples out of stroke"]
-    return f'<table class="kv"><tbody>{kv}</tbody></table>' + _table(head, rows, "Cylinders")
-
-
-def _ratings_section(bucket: ToolForce, arm: ToolForce, lc: LiftCapacity, hyd: Hydraulics) -> str:
-    rows = []
-    for tf in (bucket, arm):
-        rows.append(
-            [_td(tf.kind), _num(tf.max_force / 1e3, ".1f"), _td(tf.max_limit)]
-            + [_num(tf.hydraulic_max / 1e3, ".1f")]
-            + [_num(math.degrees(a), "+.1f") for a in tf.max_pose[1:]]
-        )
-    head = ["tool", "digging force [kN]", "limit", "cylinder at relief [kN]"]
-    head += [f"{r} [°]" for r in JOINT_ROLES[1:]]
-    out = _table(head, rows, "ISO 6015 digging forces at the cutting edge (maximum over the poses)")
-    chart = []
-    for i, h in enumerate(lc.height):
-        cells = [_num(h, "+.1f")]
-        for j in range(len(lc.radius)):
-            cells.append(_lift_cell(lc.rated[:, i, j], lc.limit[:, i, j]))
-        cells.append(_lift_cell(lc.at_max_reach[:, i], lc.at_max_reach_limit[:, i]))
-        cells.append(_num(lc.max_reach[0, i], ".2f"))
-        chart.append(cells)
-    head = ["height [m]"] + [f"{r:.1f} m" for r in lc.radius] + ["at max reach", "max reach [m]"]
-    out += _table(
-        head,
-        chart,
-        "ISO 10567 rated lift capacity [kg] at the bucket pivot, over the front / over the "
-        "side (* hydraulic limit, else tipping); columns: load radius [m]",
-    )
-    cyl = []
-    for r, c in hyd.cylinders.items():
-        pull, push = c.force_limits()
-        cyl.append(
-            [_td(r), _td(c.count), _num(c.bore * 1e3, ".0f"), _num(c.rod_diameter * 1e3, ".0f")]
-            + [_num(c.retracted_length, ".3f"), _num(c.stroke, ".3f")]
-            + [
-                _num(c.relief_pressure / 1e6, ".1f"),
-                _num(push / 1e3, ".0f"),
-                _num(-pull / 1e3, ".0f"),
-            ]
-        )
-    head = ["cylinder", "count", "bore [mm]", "rod [mm]", "retracted [m]", "stroke [m]"]
-    head += ["relief [MPa]", "push at relief [kN]", "pull at relief [kN]"]
-    out += _table(
-        head, cyl, f"Cylinders; swing moment at relief {hyd.swing.max_moment() / 1e3:.1f} kN·m"
-    )
-    return out
-
-
-def _lift_cell(rated: np.ndarray, limit: np.ndarray) -> str:
-    parts = []
-    for v, lim in zip(rated, limit, strict=True):
-        star = "*" if lim == "hydraulic" else ""
-        parts.append(f"{v:,.0f}{star}" if np.isfinite(v) else "–")
-    return f'<td class="num">{" / ".join(parts)}</td>'
-
-
-def _glance(exc, result, env, drives, digging_forces) -> str:
-    d = result.summary.to_dict()
-    facts = [
-        ("operating mass", f"{exc.total_mass:,.0f} kg"),
-        ("maximum reach at ground level", f"{env.max_reach_ground:.2f} m"),
-        ("maximum digging depth", f"{env.max_digging_depth:.2f} m"),
-        ("maximum dumping height", f"{env.max_dump_height:.2f} m"),
-    ]
-    if digging_forces is not None:
-        bucket, arm = digging_forces
-        facts += [
-            ("bucket digging force (ISO 6015)", f"{bucket.max_force / 1e3:.1f} kN"),
-            ("arm digging force (ISO 6015)", f"{arm.max_force / 1e3:.1f} kN"),
-        ]
-    facts += [
-        ("cycle time", f"{d['cycle_time_s']:g} s"),
-        ("energy supplied per cycle", f"{d['energy_total_J']['positive'] / 1e3:.1f} kJ"),
-    ]
-    if drives is not None:
-        s = drives.summary()
-        facts += [
-            ("peak pump power", f"{s['pump_power_peak_W'] / 1e3:.1f} kW"),
-            ("least stability margin", f"{s['stability']['stability_margin_min_m']:.2f} m"),
-        ]
-    rows = "".join(f"<tr><th scope=row>{_esc(k)}</th>{_td(v)}</tr>" for k, v in facts)
-    return f'<table class="kv glance"><tbody>{rows}</tbody></table>'
 
 
 def report_html(
@@ -392,7 +111,11 @@ def report_html(
         return "".join(_figure(n, pngs[n]) for n in names)
 
     sections: list[tuple[str, str, str]] = [
-        ("summary", "At a glance", _glance(excavator, result, envelope, drives, digging_forces)),
+        (
+            "summary",
+            "At a glance",
+            tables.glance(excavator, result, envelope, drives, digging_forces),
+        ),
     ]
     if scene is not None:
         body = (
@@ -403,27 +126,27 @@ def report_html(
         )
         sections.append(("viewer", "3-D viewer of the cycle", body))
     sections += [
-        ("model", "Model", _model_section(excavator, result)),
-        ("segments", "Segment table (eq. 1)", _segment_section(excavator)),
-        ("working-range", "Working range (ISO 7135)", _envelope_section(envelope)),
+        ("model", "Model", tables.model_section(excavator, result)),
+        ("segments", "Segment table (eq. 1)", tables.segment_section(excavator)),
+        ("working-range", "Working range (ISO 7135)", tables.envelope_section(envelope)),
         (
             "cycle",
             "Digging cycle (figure 2 a–d)",
-            _cycle_section(result, task_name) + figs("cycle"),
+            tables.cycle_section(result, task_name) + figs("cycle"),
         ),
     ]
     if drives is not None:
         sections.append(
-            ("drives", "Drives over the cycle", _drives_section(drives) + figs("drives"))
+            ("drives", "Drives over the cycle", tables.drives_section(drives) + figs("drives"))
         )
     if digging_forces is not None and lift is not None and hydraulics is not None:
-        body = _ratings_section(*digging_forces, lift, hydraulics) + figs("ratings")
+        body = tables.ratings_section(*digging_forces, lift, hydraulics) + figs("ratings")
         sections.append(("ratings", "Ratings (ISO 6015, ISO 10567)", body))
     rest = [n for n in pngs if n not in placed]
     if rest:
         sections.append(("figures", "Further figures", "".join(_figure(n, pngs[n]) for n in rest)))
     if notes:
-        items = "".join(f"<li>{_esc(n)}</li>" for n in notes)
+        items = "".join(f"<li>{esc(n)}</li>" for n in notes)
         sections.append(("notes", "Notes", f"<ul>{items}</ul>"))
 
     toc = "".join(
@@ -437,9 +160,9 @@ def report_html(
     return (
         f"<!DOCTYPE html><html lang=en><head><meta charset=utf-8>"
         f'<meta name=viewport content="width=device-width, initial-scale=1">'
-        f"<title>{_esc(title)}</title><style>{STYLE}</style></head><body>"
-        f"<header><h1>{_esc(title)}</h1><p class=meta>Model <code>{_esc(excavator.path)}</code>"
-        f" · task {_esc(task_name or '–')} · excavator-pin {_esc(__version__)} · {stamp}</p>"
+        f"<title>{esc(title)}</title><style>{STYLE}</style></head><body>"
+        f"<header><h1>{esc(title)}</h1><p class=meta>Model <code>{esc(excavator.path)}</code>"
+        f" · task {esc(task_name or '–')} · excavator-pin {esc(__version__)} · {stamp}</p>"
         f"<nav><ol>{toc}</ol></nav></header><main>{body}</main>"
         f"<footer>Generated by <code>excavator-pin report</code>. All figures and the viewer "
         f"are embedded: this file opens offline.</footer><script>{SCRIPT}</script></body></html>"

@@ -18,10 +18,12 @@ nav a:hover { text-decoration: underline; }
 code { font: 12.5px/1.4 "SFMono-Regular", Consolas, "Liberation Mono", monospace; }
 table { border-collapse: collapse; margin: 10px 0 18px; font-size: 13.5px; }
 caption { caption-side: top; text-align: left; font-weight: 600; padding: 0 0 6px; }
-th, td { border-bottom: 1px solid var(--rule); padding: 4px 10px; vertical-align: top; }
+th, td { border-bottom: 1px solid var(--rule); padding: 4px 8px; vertical-align: top; }
 thead th { background: var(--band); border-bottom: 2px solid var(--head); text-align: left;
   white-space: nowrap; }
 tbody tr:nth-child(even) { background: #fafbfc; }
+table.wide { font-size: 12.5px; }
+table.wide th, table.wide td { padding: 4px 6px; }
 td.vec { white-space: nowrap; }
 table.glance td { font-weight: 600; text-align: right; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
