@@ -23,7 +23,7 @@ from ..errors import ExcavatorPinError
 from ..model.excavator import DEFAULT_ROLES, Excavator
 from ..model.loader import load
 
-COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare")
+COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare", "report")
 
 
 class CliError(ExcavatorPinError):
