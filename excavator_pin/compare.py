@@ -19,13 +19,17 @@ the reason in ``message`` and NaN figures; it is not an error. The figures (:fun
 overlay the models' moments and powers over the cycle, their peaks and energies, and their
 working ranges with the task's targets. Every number comes from the cycle results
 (:class:`~excavator_pin.cycle.dynamics.CycleSummary`); nothing is recomputed here.
+
+Given each model's hydraulics (:func:`drive_table`, ``save(..., hydraulics=...)``), the table
+gets :data:`DRIVE_COLUMNS` after those: the drives' peaks over the cycle from
+:func:`~excavator_pin.drives.cycle_drives.cycle_drives` (NaN for a model without hydraulics).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,9 +45,11 @@ from .model.loader import JOINT_ROLES, Excavator, load
 
 __all__ = [
     "COLUMNS",
+    "DRIVE_COLUMNS",
     "EXTRA_COLUMNS",
     "ModelRun",
     "compare",
+    "drive_table",
     "figures",
     "run_models",
     "save",
@@ -68,6 +74,17 @@ EXTRA_COLUMNS = (
     "status",
     "message",
     "warnings",
+)
+#: the columns the drives add after :data:`EXTRA_COLUMNS` (per joint: peak |cylinder force| [N]
+#: and peak pressure [Pa] of the joint's cylinder, of the swing drive for swing; per model: peak
+#: pump power [W], pump energy per cycle [J], least stability margin [m], the sidecar's path)
+DRIVE_COLUMNS = (
+    "F_cyl_peak_N",
+    "p_peak_Pa",
+    "pump_power_peak_W",
+    "pump_energy_J",
+    "stability_margin_min_m",
+    "hydraulics",
 )
 _ENVELOPE_KEYS = (
     "max_reach_ground_m",
@@ -207,6 +224,38 @@ def table(runs: list[ModelRun]) -> pd.DataFrame:
             )
     df = pd.DataFrame(rows, columns=[*COLUMNS, *EXTRA_COLUMNS])
     return df.astype({"reachable": bool})
+
+
+def drive_table(runs: list[ModelRun], hydraulics: Sequence) -> pd.DataFrame:
+    """:data:`DRIVE_COLUMNS` for the rows of ``table(runs)``: ``hydraulics`` one
+    :class:`~excavator_pin.drives.hydraulics.Hydraulics` or None per run (NaN for None or an
+    unreachable task)."""
+    from .drives.cycle_drives import cycle_drives
+
+    if len(hydraulics) != len(runs):
+        raise ExcavatorModelError(
+            f"give one hydraulics (or None) per model: {len(runs)} models, {len(hydraulics)} given"
+        )
+    rows = []
+    for run, hyd in zip(runs, hydraulics, strict=True):
+        drives = None
+        if hyd is not None and run.result is not None:
+            drives = cycle_drives(run.excavator, run.result, hyd)
+        for role in JOINT_ROLES:
+            row = dict.fromkeys(DRIVE_COLUMNS, math.nan)
+            row["hydraulics"] = hyd.source if hyd is not None else ""
+            if drives is not None:
+                d = drives.states.summary(drives.t)
+                if role == "swing":
+                    row["p_peak_Pa"] = d["swing_pressure_peak_Pa"]
+                else:
+                    row["F_cyl_peak_N"] = d["cylinder_force_peak_N"][role]
+                    row["p_peak_Pa"] = d["cylinder_pressure_peak_Pa"][role]
+                row["pump_power_peak_W"] = d["pump_power_peak_W"]
+                row["pump_energy_J"] = d.get("pump_energy_J", math.nan)
+                row["stability_margin_min_m"] = drives.stability.summary()["stability_margin_min_m"]
+            rows.append(row)
+    return pd.DataFrame(rows, columns=list(DRIVE_COLUMNS))
 
 
 def compare(
@@ -384,12 +433,17 @@ def figures(runs: list[ModelRun]) -> dict[str, Figure]:
     }
 
 
-def save(runs: list[ModelRun], out: str | Path) -> list[Path]:
-    """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths."""
+def save(runs: list[ModelRun], out: str | Path, hydraulics: Sequence | None = None) -> list[Path]:
+    """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths. With
+    ``hydraulics`` (one Hydraulics or None per run, not all None) compare.csv gets
+    :data:`DRIVE_COLUMNS` too (:func:`drive_table`)."""
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     path = out / "compare.csv"
-    table(runs).to_csv(path, index=False)
+    df = table(runs)
+    if hydraulics is not None and any(h is not None for h in hydraulics):
+        df = pd.concat([df, drive_table(runs, hydraulics)], axis=1)
+    df.to_csv(path, index=False)
     written = [path]
     for stem, fig in figures(runs).items():
         p = out / "figures" / f"{stem}.png"

@@ -156,12 +156,6 @@ def test_bad_input_is_one_error_line_exit_2_and_writes_nothing(tmp_path, capsys,
     assert list(tmp_path.iterdir()) == []
 
 
-def test_missing_out_is_an_error(capsys):
-    assert main(["sweep", "--resolution", "3"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--out" in err[0]
-
-
 def test_command_line_entry_point(tmp_path):
     """Through the installed entry: a sweep, then a bad one (no traceback, no output)."""
     out = tmp_path / "sweep"

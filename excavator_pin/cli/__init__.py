@@ -29,7 +29,34 @@ class CliError(ExcavatorPinError):
     """A command-line argument is invalid."""
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Every option's default written one way, at the end of its help: ``(default: X)``.
+
+    Added to an option with a default other than None, False or an empty list; a help that
+    says its own default (for a computed one, e.g. "(default: the URDF's sidecar)") writes
+    it in the same form itself.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "(default: " in text
+            or default is None
+            or default is False
+            or default == []
+            or default is argparse.SUPPRESS
+            or action.nargs == 0
+        ):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # one line, exit 2 (argparse prints usage too)
         raise CliError(f"{self.prog}: {message}")
 
@@ -60,6 +87,55 @@ def add_model_args(parser: argparse.ArgumentParser) -> None:
         help="map roles onto the URDF, e.g. boom=boom_joint,tip=edge "
         f"(roles: {', '.join(DEFAULT_ROLES)})",
     )
+
+
+def add_out_arg(parser: argparse.ArgumentParser, command: str, contents: str) -> None:
+    """``--out DIR``, default ``out/<command>``; ``contents`` says what the command writes."""
+    parser.add_argument(
+        "--out", default=f"out/{command}", metavar="DIR", help=f"output folder: {contents}"
+    )
+
+
+#: ``--hydraulics none`` switches the drives off
+NO_HYDRAULICS = "none"
+
+
+def add_hydraulics_arg(
+    parser: argparse.ArgumentParser, what: str = "the drive outputs", can_switch_off: bool = True
+) -> None:
+    """``--hydraulics PATH|none``: a hydraulic sidecar, or none; default the URDF's sidecar."""
+    off = (
+        f", or {NO_HYDRAULICS} to switch them off"
+        if can_switch_off
+        else f" ({NO_HYDRAULICS} is an error: this command needs them)"
+    )
+    parser.add_argument(
+        "--hydraulics",
+        default=None,
+        metavar="PATH|none",
+        help=f"hydraulic sidecar TOML for {what}{off} "
+        "(default: <urdf stem>.hydraulics.toml beside the URDF, if it exists)",
+    )
+
+
+def hydraulics_of(exc: Excavator, choice: str | None, option: str = "--hydraulics"):
+    """The :class:`~excavator_pin.drives.hydraulics.Hydraulics` that ``--hydraulics`` chose
+    for ``exc``: None for ``none`` or when the default sidecar does not exist; a bad sidecar
+    (missing file given, invalid TOML or values) raises."""
+    from ..drives.cycle_drives import sidecar_hydraulics
+    from ..drives.hydraulics import load_hydraulics
+
+    if choice is None:
+        return sidecar_hydraulics(exc)
+    if choice == NO_HYDRAULICS:
+        return None
+    path = Path(choice)
+    if not path.is_file():
+        raise CliError(
+            f"{option} {choice}: no such file; give a hydraulic sidecar TOML "
+            f"(format in models/README.md) or {NO_HYDRAULICS}"
+        )
+    return load_hydraulics(exc, path)
 
 
 def load_model(args: argparse.Namespace) -> Excavator:

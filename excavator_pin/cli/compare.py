@@ -12,7 +12,15 @@ import re
 from pathlib import Path
 
 from ..model.loader import DEFAULT_ROLES, load
-from . import CliError, check_out, output_dir, parse_roles
+from . import (
+    CliError,
+    add_hydraulics_arg,
+    add_out_arg,
+    check_out,
+    hydraulics_of,
+    output_dir,
+    parse_roles,
+)
 
 _SELECTED = re.compile(r"^([^=:]+):(.*)$")
 
@@ -39,8 +47,13 @@ def register(sub) -> None:
         "--roles 2:swing=slew,boom=boom_joint (repeat for more models; roles: "
         f"{', '.join(DEFAULT_ROLES)})",
     )
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    add_hydraulics_arg(
+        p,
+        "every model's drive columns in compare.csv (F_cyl_peak_N, p_peak_Pa, pump and "
+        "stability; the same file for every model)",
+    )
     p.set_defaults(func=run)
+    add_out_arg(p, "compare", "compare.csv, figures/")
 
 
 def labels_of(paths: list[str]) -> list[str]:
@@ -92,10 +105,12 @@ def run(args) -> int:
         label: load(path, roles.get(k))
         for k, (label, path) in enumerate(zip(labels, args.urdf, strict=True))
     }
+    # each model's own sidecar by default, or one file for all, or none
+    hydraulics = [hydraulics_of(exc, args.hydraulics) for exc in models.values()]
     runs = run_models(models, args.task)
     df = table(runs)
     with output_dir(args.out, ("compare.csv", "figures")) as tmp:
-        save(runs, tmp)
+        save(runs, tmp, hydraulics)
     out = Path(args.out)
     print(f"wrote {out / 'compare.csv'} and {out / 'figures'}/")
     show = df[

@@ -25,7 +25,17 @@ from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, loa
 from ..drives.stability import segment_masses
 from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES
-from . import CliError, add_model_args, check_out, load_model, output_dir
+from . import (
+    NO_HYDRAULICS,
+    CliError,
+    add_hydraulics_arg,
+    add_model_args,
+    add_out_arg,
+    check_out,
+    hydraulics_of,
+    load_model,
+    output_dir,
+)
 
 
 def register(sub) -> None:
@@ -38,35 +48,25 @@ def register(sub) -> None:
         "the URDF and its hydraulic sidecar.",
     )
     add_model_args(p)
-    p.add_argument(
-        "--hydraulics",
-        default=None,
-        metavar="TOML",
-        help="hydraulic sidecar (default: <urdf stem>.hydraulics.toml beside it)",
-    )
-    p.add_argument(
-        "--out",
-        default="out/rate",
-        metavar="DIR",
-        help="output folder [out/rate]: summary.json, lift_capacity.csv, figures/",
-    )
+    add_hydraulics_arg(p, "the ratings", can_switch_off=False)
+    add_out_arg(p, "rate", "summary.json, lift_capacity.csv, figures/")
     p.add_argument(
         "--grid",
         default="25,25,65",
         metavar="NB,NA,NK",
-        help="ISO 6015 pose grid: boom, arm, bucket angle counts [25,25,65]",
+        help="ISO 6015 pose grid: boom, arm, bucket angle counts",
     )
     p.add_argument(
         "--radii",
         default=",".join(map(str, DEFAULT_RADII)),
         metavar="R,...",
-        help="lift chart load radii [m] [%(default)s]",
+        help="lift chart load radii [m]",
     )
     p.add_argument(
         "--heights",
         default=",".join(map(str, DEFAULT_HEIGHTS)),
         metavar="H,...",
-        help="lift chart load-point heights [m] [%(default)s]",
+        help="lift chart load-point heights [m]",
     )
     p.set_defaults(func=run)
 
@@ -137,7 +137,12 @@ def run(args) -> int:
     radii = _floats(args.radii, "--radii")
     heights = _floats(args.heights, "--heights")
     exc = load_model(args)
-    hyd = load_hydraulics(exc, args.hydraulics)
+    if args.hydraulics == NO_HYDRAULICS:
+        raise CliError(
+            f"--hydraulics {NO_HYDRAULICS}: rate needs the hydraulics (cylinders, relief "
+            "pressures, footprint); give a sidecar TOML or leave --hydraulics out"
+        )
+    hyd = load_hydraulics(exc) if args.hydraulics is None else hydraulics_of(exc, args.hydraulics)
     name = exc.model.name or (exc.path.stem if exc.path else "excavator")
     problems = hyd.check(exc)
     for msg in problems:

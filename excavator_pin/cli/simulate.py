@@ -14,7 +14,16 @@ from ..cycle.dynamics import CycleResult, cycle_table, simulate
 from ..cycle.task import compare_characters, load_task
 from ..model.kinematics import envelope
 from ..model.loader import Excavator
-from . import add_model_args, check_out, load_model, output_dir
+from . import (
+    NO_HYDRAULICS,
+    add_hydraulics_arg,
+    add_model_args,
+    add_out_arg,
+    check_out,
+    hydraulics_of,
+    load_model,
+    output_dir,
+)
 
 if TYPE_CHECKING:
     from ..drives.cycle_drives import CycleDrives
@@ -37,7 +46,8 @@ def register(sub) -> None:
         metavar="TOML",
         help="task file (default: the shipped tasks/default_cycle.toml)",
     )
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    add_hydraulics_arg(p, "the cylinder, pump and stability outputs")
+    add_out_arg(p, "simulate", "cycle.csv, summary.json, figures/")
     p.set_defaults(func=run)
 
 
@@ -78,6 +88,7 @@ def _json_ready(value):
 def run(args) -> int:
     check_out(args.out)
     exc = load_model(args)
+    hyd = hydraulics_of(exc, args.hydraulics)
     task = load_task(args.task)
     result = simulate(exc, task)
     env = envelope(exc, task.dig.swing)
@@ -85,7 +96,8 @@ def run(args) -> int:
     from ..cycle.figures import save_cycle_figures
     from ..drives.cycle_drives import cycle_drives, save_cycle_drive_figures
 
-    drives = cycle_drives(exc, result)  # once, for the columns, the summary and the figures
+    # once, for the columns, the summary and the figures
+    drives = cycle_drives(exc, result, hyd) if hyd is not None else None
     with output_dir(args.out, OUTPUTS) as tmp:
         table = cycle_table(result, extra_columns(exc, result, drives))
         table.to_csv(tmp / "cycle.csv", index=False, float_format="%.10g")
@@ -97,6 +109,10 @@ def run(args) -> int:
             **result.summary.to_dict(),
             **extra_summary(exc, result, drives),
         }
+        if args.hydraulics == NO_HYDRAULICS:
+            summary["drives_note"] = (
+                f"--hydraulics {NO_HYDRAULICS}: no cylinder, pump or stability outputs"
+            )
         (tmp / "summary.json").write_text(
             json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n", encoding="utf-8"
         )

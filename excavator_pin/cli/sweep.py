@@ -11,9 +11,19 @@ import math
 
 import numpy as np
 
+from ..drives.stability_map import DEFAULT_MAP_CELL, SIDECAR, add_sweep_stability
 from ..workspace.loads import DIGGING_JOINTS, DiggingForce, WorldWrench
-from ..workspace.sweep import DEFAULT_RESOLUTION, sweep
-from . import CliError, add_model_args, check_out, load_model, output_dir
+from ..workspace.sweep import DEFAULT_CELL, DEFAULT_RESOLUTION, sweep
+from . import (
+    CliError,
+    add_hydraulics_arg,
+    add_model_args,
+    add_out_arg,
+    check_out,
+    hydraulics_of,
+    load_model,
+    output_dir,
+)
 
 OUTPUTS = ("workspace.npz", "summary.json", "maps.npz", "stability_map.npz", "figures")
 
@@ -39,26 +49,33 @@ def register(sub) -> None:
     grid.add_argument(
         "--resolution",
         metavar="N",
-        help=f"N values per pitch joint, N³ poses per swing angle (default {DEFAULT_RESOLUTION})",
+        help=f"N values per pitch joint, N³ poses per swing angle (default: {DEFAULT_RESOLUTION})",
     )
     grid.add_argument("--poses", metavar="N", help="a total pose budget, spread over the joints")
     p.add_argument(
         "--swing",
         metavar="ANGLES",
         default="0",
-        help="swing angles [rad]: a comma list (0,0.785) or START:STOP:COUNT "
-        "(default 0); write --swing=-1:1:5 when the list starts with a minus",
+        help="swing angles [rad]: a comma list (0,0.785) or START:STOP:COUNT; "
+        "write --swing=-1:1:5 when the list starts with a minus",
     )
-    p.add_argument(
-        "--payload", metavar="KG", default="0", help="payload mass in the bucket [kg] (default 0)"
-    )
+    p.add_argument("--payload", metavar="KG", default="0", help="payload mass in the bucket [kg]")
     p.add_argument("--tip-force", metavar="LOAD", default=None, help=_TIP_HELP)
     p.add_argument(
         "--no-poses",
         action="store_true",
         help="do not keep or write the per-pose arrays (for huge sweeps)",
     )
-    p.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    p.add_argument(
+        "--cell",
+        metavar="M",
+        default=None,
+        help="cell size [m] of the maps over the working area (moment maps and stability map; "
+        "a bigger cell gives smooth maps from a coarse sweep) "
+        f"(default: {DEFAULT_CELL:g}, the stability map {DEFAULT_MAP_CELL:g})",
+    )
+    add_hydraulics_arg(p, "the stability map (its footprint)")
+    add_out_arg(p, "sweep", "workspace.npz, summary.json, maps.npz, stability_map.npz, figures/")
     p.set_defaults(func=run)
 
 
@@ -128,7 +145,11 @@ def run(args) -> int:
     swing = parse_swing(args.swing)
     payload = _number(args.payload, "--payload")
     tip_load = parse_tip_force(args.tip_force)
+    cell = None if args.cell is None else _number(args.cell, "--cell")
+    if cell is not None and cell <= 0:
+        raise CliError(f"--cell: {args.cell!r} m must be > 0")
     exc = load_model(args)
+    hyd = SIDECAR if args.hydraulics is None else hydraulics_of(exc, args.hydraulics)
     result = sweep(
         exc,
         resolution=resolution,
@@ -137,14 +158,14 @@ def run(args) -> int:
         payload=payload,
         tip_load=tip_load,
         keep_poses=not args.no_poses,
+        **({} if cell is None else {"cell": cell}),
     )
-    from ..drives.stability_map import add_sweep_stability
     from ..workspace.figures import save_moment_maps
 
     with output_dir(args.out, OUTPUTS) as tmp:
         result.save(tmp, poses=not args.no_poses)
         save_moment_maps(result, tmp / "figures")
-        add_sweep_stability(exc, result, tmp)
+        add_sweep_stability(exc, result, tmp, hyd, **({} if cell is None else {"cell": cell}))
     m = result.summary()
     print(f"{result.n_poses:,} poses ({result.method} path) → {args.out}")
     for role in result.joints:

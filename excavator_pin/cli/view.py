@@ -29,9 +29,7 @@ def register(sub) -> None:
     p.add_argument(
         "--html", default=None, metavar="FILE", help="write the animated scene to FILE and exit"
     )
-    p.add_argument(
-        "--fps", type=float, default=25.0, help="animation frames per second [1/s] (default 25)"
-    )
+    p.add_argument("--fps", type=float, default=25.0, help="animation frames per second [1/s]")
     p.add_argument(
         "--colour-by",
         default=None,

@@ -13,13 +13,19 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import GridError
+from ..errors import GridError, HydraulicsError
 from ..model import Excavator
 from ..workspace.statics import Chain, frames
 from .cycle_drives import sidecar_hydraulics
+from .hydraulics import Hydraulics
 from .stability import stability_margin
 
-__all__ = ["StabilityMap", "add_sweep_stability", "stability_map"]
+__all__ = ["DEFAULT_MAP_CELL", "SIDECAR", "StabilityMap", "add_sweep_stability", "stability_map"]
+
+#: the stability map's default cell size [m]
+DEFAULT_MAP_CELL = 0.25
+#: ``add_sweep_stability(..., hydraulics=SIDECAR)``: the URDF's sidecar, if it exists
+SIDECAR = "sidecar"
 
 
 @dataclass(frozen=True)
@@ -47,7 +53,7 @@ class StabilityMap:
 
 
 def stability_map(
-    exc: Excavator, footprint, result, cell: float = 0.25, chunk: int = 1 << 18
+    exc: Excavator, footprint, result, cell: float = DEFAULT_MAP_CELL, chunk: int = 1 << 18
 ) -> StabilityMap:
     """Stability margin of every pose of a sweep (kept per-pose arrays) and its map over the
     tip plane (signed tip radius from the swing axis × tip height, square cells [m])."""
@@ -91,22 +97,38 @@ def stability_map(
     )
 
 
-def add_sweep_stability(exc: Excavator, result, folder: str | Path) -> StabilityMap | None:
+def add_sweep_stability(
+    exc: Excavator,
+    result,
+    folder: str | Path,
+    hydraulics: Hydraulics | str | None = SIDECAR,
+    cell: float = DEFAULT_MAP_CELL,
+) -> StabilityMap | None:
     """For the sweep CLI: figures/stability_margin.png, stability_map.npz and a ``stability``
-    key in summary.json (nothing without a sidecar or without per-pose arrays)."""
+    key in summary.json (nothing without hydraulics or without per-pose arrays).
+
+    ``hydraulics``: :data:`SIDECAR` (the URDF's sidecar, if it exists), a loaded
+    :class:`~.hydraulics.Hydraulics` (its footprint), or None (switched off); ``cell`` the
+    map's cell size [m]."""
     from .figures import stability_map_figure
 
+    if isinstance(hydraulics, str) and hydraulics != SIDECAR:
+        raise HydraulicsError(
+            f"hydraulics = {hydraulics!r}: give {SIDECAR!r}, a Hydraulics or None"
+        )
     folder = Path(folder)
-    hyd = sidecar_hydraulics(exc)
+    hyd = sidecar_hydraulics(exc) if isinstance(hydraulics, str) else hydraulics
     summary_path = folder / "summary.json"
     note = None
-    if hyd is None:
+    if hydraulics is None:
+        note = "hydraulics switched off (--hydraulics none): no stability map"
+    elif hyd is None:
         note = "no hydraulic sidecar (footprint): no stability map"
     elif result.q is None:
         note = "no per-pose arrays (--no-poses): no stability map"
     smap = None
     if note is None:
-        smap = stability_map(exc, hyd.footprint, result)
+        smap = stability_map(exc, hyd.footprint, result, cell=cell)
         figs = folder / "figures"
         figs.mkdir(parents=True, exist_ok=True)
         title = (
