@@ -1,51 +1,109 @@
-"""Driving moments and power of hydraulic excavators from a URDF, with Pinocchio."""
+"""Driving moments and power of hydraulic excavators from a URDF, with Pinocchio.
 
+The names below are imported on first use (PEP 562), so that ``import excavator_pin`` and
+the command line load only what they need (matplotlib, pandas and meshcat are slow to
+import); ``from excavator_pin import simulate`` works as usual.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+# eager: the submodule excavator_pin.compare would otherwise shadow the function once imported
 from .compare import compare
-from .cycle import (
-    CycleResult,
-    CycleSummary,
-    Soil,
-    Task,
-    compare_characters,
-    load_task,
-    simulate,
-    trajectory,
-)
-from .drives import (
-    DriveStates,
-    Footprint,
-    Hydraulics,
-    LiftCapacity,
-    StabilityResult,
-    ToolForce,
-    drive_states,
-    iso6015,
-    lift_capacity,
-    load_hydraulics,
-    stability,
-)
-from .errors import (
-    ExcavatorModelError,
-    ExcavatorPinError,
-    GridError,
-    HydraulicsError,
-    SoilError,
-    TaskError,
-    UnreachableError,
-)
-from .model import (
-    DEFAULT_ROLES,
-    Envelope,
-    Excavator,
-    Segment,
-    envelope,
-    load,
-    outer_coordinates,
-    tip_position,
-)
-from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
+
+if TYPE_CHECKING:
+    from .cycle import (
+        CycleResult,
+        CycleSummary,
+        Soil,
+        Task,
+        compare_characters,
+        load_task,
+        simulate,
+        trajectory,
+    )
+    from .drives import (
+        DriveStates,
+        Footprint,
+        Hydraulics,
+        LiftCapacity,
+        StabilityResult,
+        ToolForce,
+        drive_states,
+        iso6015,
+        lift_capacity,
+        load_hydraulics,
+        stability,
+    )
+    from .errors import (
+        ExcavatorModelError,
+        ExcavatorPinError,
+        GridError,
+        HydraulicsError,
+        SoilError,
+        TaskError,
+        UnreachableError,
+    )
+    from .model import (
+        DEFAULT_ROLES,
+        Envelope,
+        Excavator,
+        Segment,
+        envelope,
+        load,
+        outer_coordinates,
+        tip_position,
+    )
+    from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
+
 
 __version__ = "0.1.0"
+
+#: public name → the subpackage or module it comes from
+_SOURCES = {
+    "CycleResult": ".cycle",
+    "CycleSummary": ".cycle",
+    "Soil": ".cycle",
+    "Task": ".cycle",
+    "compare_characters": ".cycle",
+    "load_task": ".cycle",
+    "simulate": ".cycle",
+    "trajectory": ".cycle",
+    "DriveStates": ".drives",
+    "Footprint": ".drives",
+    "Hydraulics": ".drives",
+    "LiftCapacity": ".drives",
+    "StabilityResult": ".drives",
+    "ToolForce": ".drives",
+    "drive_states": ".drives",
+    "iso6015": ".drives",
+    "lift_capacity": ".drives",
+    "load_hydraulics": ".drives",
+    "stability": ".drives",
+    "ExcavatorModelError": ".errors",
+    "ExcavatorPinError": ".errors",
+    "GridError": ".errors",
+    "HydraulicsError": ".errors",
+    "SoilError": ".errors",
+    "TaskError": ".errors",
+    "UnreachableError": ".errors",
+    "DEFAULT_ROLES": ".model",
+    "Envelope": ".model",
+    "Excavator": ".model",
+    "Segment": ".model",
+    "envelope": ".model",
+    "load": ".model",
+    "outer_coordinates": ".model",
+    "tip_position": ".model",
+    "DiggingForce": ".workspace",
+    "Grid": ".workspace",
+    "WorkspaceResult": ".workspace",
+    "WorldWrench": ".workspace",
+    "static_moments": ".workspace",
+    "sweep": ".workspace",
+}
 
 __all__ = [
     "CycleResult",
@@ -90,3 +148,17 @@ __all__ = [
     "tip_position",
     "trajectory",
 ]
+
+
+def __getattr__(name: str):
+    try:
+        source = _SOURCES[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(source, __name__), name)
+    globals()[name] = value  # once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -32,16 +32,19 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from matplotlib.figure import Figure
 
 from .cycle.dynamics import CycleResult, simulate
 from .cycle.task import Task, load_task
 from .errors import ExcavatorModelError, TaskError, UnreachableError
 from .model import kinematics
 from .model.loader import JOINT_ROLES, Excavator, load
+
+if TYPE_CHECKING:  # imported where used: pandas and matplotlib are slow to import
+    import pandas as pd
+    from matplotlib.figure import Figure
 
 __all__ = [
     "COLUMNS",
@@ -179,6 +182,8 @@ def _value(mapping: Mapping[str, float | None], role: str) -> float:
 
 def table(runs: list[ModelRun]) -> pd.DataFrame:
     """The comparison table of :func:`run_models`' runs (see the module docstring)."""
+    import pandas as pd
+
     rows = []
     for run in runs:
         env = run.envelope.to_dict()
@@ -230,6 +235,8 @@ def drive_table(runs: list[ModelRun], hydraulics: Sequence) -> pd.DataFrame:
     """:data:`DRIVE_COLUMNS` for the rows of ``table(runs)``: ``hydraulics`` one
     :class:`~excavator_pin.drives.hydraulics.Hydraulics` or None per run (NaN for None or an
     unreachable task)."""
+    import pandas as pd
+
     from .drives.cycle_drives import cycle_drives
 
     if len(hydraulics) != len(runs):
@@ -284,6 +291,8 @@ def _shade_operations(ax, run: ModelRun, label: bool) -> None:
 def _time_figure(
     runs: list[ModelRun], field: str, scale: float, ylabel: str, title: str, static: bool
 ) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(11, 7.5), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True).ravel()
     done = [r for r in runs if r.reachable]
@@ -328,6 +337,8 @@ def _time_figure(
 
 
 def _peaks_figure(df: pd.DataFrame) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(11, 4.8), layout="constrained")
     ax_m, ax_p, ax_e = fig.subplots(1, 3)
     labels = list(dict.fromkeys(df["model"]))
@@ -370,6 +381,8 @@ def _peaks_figure(df: pd.DataFrame) -> Figure:
 
 
 def _envelope_figure(runs: list[ModelRun]) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(8, 8.5), layout="constrained")
     ax = fig.subplots()
     for run, colour in zip(runs, itertools.cycle(_COLOURS)):
@@ -437,6 +450,8 @@ def save(runs: list[ModelRun], out: str | Path, hydraulics: Sequence | None = No
     """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths. With
     ``hydraulics`` (one Hydraulics or None per run, not all None) compare.csv gets
     :data:`DRIVE_COLUMNS` too (:func:`drive_table`)."""
+    import pandas as pd
+
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     path = out / "compare.csv"

@@ -228,3 +228,10 @@ def test_every_command_that_writes_files_has_a_default_out():
             assert not outs
         else:
             assert outs[0].default == f"out/{name}" and not outs[0].required
+
+
+def test_view_colour_by_choices_are_the_viewers():
+    from excavator_pin.cli.view import COLOUR_BY
+    from excavator_pin.viewer.scene import COLOUR_BY as VIEWER_COLOUR_BY
+
+    assert COLOUR_BY == VIEWER_COLOUR_BY

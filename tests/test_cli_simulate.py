@@ -169,3 +169,78 @@ def test_without_a_sidecar_says_so(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "note: no hydraulic sidecar" in printed and "bare.hydraulics.toml" in printed
     assert "(5 figures)" in printed
+
+
+def _read_floats(path: Path) -> tuple[list[str], np.ndarray]:
+    """The header and every field parsed by Python's float ('' → NaN)."""
+    import csv
+
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array([[float(x) if x else np.nan for x in r] for r in rows[1:]])
+
+
+def test_cycle_csv_keeps_every_digit_and_the_header(default_run):
+    """cycle.csv parses back to the very float64 values of the arrays, bit for bit, under the
+    header pandas wrote before."""
+    from excavator_pin import load, simulate
+    from excavator_pin.cli.simulate import extra_columns
+    from excavator_pin.cycle.dynamics import cycle_table
+    from excavator_pin.drives.cycle_drives import cycle_drives
+
+    exc = load(MODEL)
+    result = simulate(exc)
+    table = cycle_table(result, extra_columns(exc, result, cycle_drives(exc, result)))
+    header, values = _read_floats(default_run / "cycle.csv")
+    assert header == list(table.columns)
+    pandas_header = table.head(0).to_csv(index=False).splitlines()[0]
+    assert (default_run / "cycle.csv").read_text().splitlines()[0] == pandas_header
+    expected = table.to_numpy(dtype=float)
+    assert values.shape == expected.shape
+    same = (values.view(np.int64) == expected.view(np.int64)) | (
+        np.isnan(values) & np.isnan(expected)
+    )
+    assert same.all(), np.argwhere(~same)[:5]
+
+
+def test_write_csv_round_trips_awkward_floats(tmp_path):
+    from excavator_pin.cli.csvfile import write_csv
+
+    rng = np.random.default_rng(7)
+    wide = rng.standard_normal(5000) * 10.0 ** rng.integers(-300, 300, 5000)
+    special = np.array(
+        [
+            0.0,
+            -0.0,
+            np.nan,
+            np.inf,
+            -np.inf,
+            5e-324,
+            2.2250738585072014e-308,
+            1e16,
+            0.1 + 0.2,
+            1 / 3,
+            123456789012345678.0,
+            np.finfo(float).max,
+            -1.5,
+            2.0**53 + 2,
+        ]
+    )
+    a = np.concatenate([wide, np.resize(special, 5000)])
+    cols = {"a b": a, 'quote"d': a[::-1].copy(), "n": np.arange(len(a))}
+    write_csv(tmp_path / "x.csv", cols)
+    header, values = _read_floats(tmp_path / "x.csv")
+    assert header == list(cols)
+    for k, (name, col) in enumerate(cols.items()):
+        col = col.astype(float)
+        got = values[:, k]
+        same = (got.view(np.int64) == col.view(np.int64)) | (np.isnan(got) & np.isnan(col))
+        assert same.all(), name
+    # the same header line as pandas writes (quoted where CSV needs it)
+    assert (tmp_path / "x.csv").read_text().splitlines()[0] == pd.DataFrame(
+        {k: v[:1] for k, v in cols.items()}
+    ).to_csv(index=False).splitlines()[0]
+    with pytest.raises(ValueError, match="different lengths"):
+        write_csv(tmp_path / "y.csv", {"a": a, "b": a[:3]})
+    with pytest.raises(ValueError, match="1-D float or integer"):
+        write_csv(tmp_path / "y.csv", {"a": np.array(["x"])})

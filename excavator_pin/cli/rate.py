@@ -12,13 +12,6 @@ import math
 
 import numpy as np
 
-from ..drives.figures import (
-    cylinder_figure,
-    digging_force_figure,
-    digging_force_map_figure,
-    lift_chart_figure,
-    lift_map_figure,
-)
 from ..drives.hydraulics import load_hydraulics
 from ..drives.iso6015 import iso6015
 from ..drives.iso10567 import DEFAULT_HEIGHTS, DEFAULT_RADII, lift_capacity, load_point_pose
@@ -132,6 +125,14 @@ def _print_chart(lc) -> None:
 
 
 def run(args) -> int:
+    from ..drives.figures import (
+        cylinder_figure,
+        digging_force_figure,
+        digging_force_map_figure,
+        lift_chart_figure,
+        lift_map_figure,
+    )
+
     check_out(args.out)
     grid = _grid(args.grid)
     radii = _floats(args.radii, "--radii")

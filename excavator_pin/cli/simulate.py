@@ -24,6 +24,8 @@ from . import (
     load_model,
     output_dir,
 )
+from .background import Background
+from .csvfile import write_csv
 
 if TYPE_CHECKING:
     from ..drives.cycle_drives import CycleDrives
@@ -96,28 +98,33 @@ def run(args) -> int:
     from ..cycle.figures import save_cycle_figures
     from ..drives.cycle_drives import cycle_drives, save_cycle_drive_figures
 
-    # once, for the columns, the summary and the figures
-    drives = cycle_drives(exc, result, hyd) if hyd is not None else None
     with output_dir(args.out, OUTPUTS) as tmp:
-        table = cycle_table(result, extra_columns(exc, result, drives))
-        table.to_csv(tmp / "cycle.csv", index=False, float_format="%.10g")
-        summary = {
-            "model": str(exc.path),
-            "task": task.source,
-            "task_name": task.name,
-            "joints": dict(zip(("swing", "boom", "arm", "bucket"), exc.joint_names, strict=True)),
-            **result.summary.to_dict(),
-            **extra_summary(exc, result, drives),
-        }
-        if args.hydraulics == NO_HYDRAULICS:
-            summary["drives_note"] = (
-                f"--hydraulics {NO_HYDRAULICS}: no cylinder, pump or stability outputs"
+        # figure 2 a–d drawn in a forked child while this process does the rest (background)
+        with Background(lambda: save_cycle_figures(result, tmp / "figures", env, characters)) as bg:
+            # once, for the columns, the summary and the figures
+            drives = cycle_drives(exc, result, hyd) if hyd is not None else None
+            table = cycle_table(result, extra_columns(exc, result, drives))
+            write_csv(tmp / "cycle.csv", {c: table[c].to_numpy() for c in table.columns})
+            summary = {
+                "model": str(exc.path),
+                "task": task.source,
+                "task_name": task.name,
+                "joints": dict(
+                    zip(("swing", "boom", "arm", "bucket"), exc.joint_names, strict=True)
+                ),
+                **result.summary.to_dict(),
+                **extra_summary(exc, result, drives),
+            }
+            if args.hydraulics == NO_HYDRAULICS:
+                summary["drives_note"] = (
+                    f"--hydraulics {NO_HYDRAULICS}: no cylinder, pump or stability outputs"
+                )
+            (tmp / "summary.json").write_text(
+                json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n",
+                encoding="utf-8",
             )
-        (tmp / "summary.json").write_text(
-            json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n", encoding="utf-8"
-        )
-        figures = save_cycle_figures(result, tmp / "figures", env, characters)
-        figures += save_cycle_drive_figures(exc, drives, tmp / "figures")
+            drive_figures = save_cycle_drive_figures(exc, drives, tmp / "figures")
+            figures = bg.result() + drive_figures
     out = Path(args.out)
     s = result.summary
     print(

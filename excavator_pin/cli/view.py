@@ -6,10 +6,16 @@ import signal
 import sys
 import threading
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import ViewerError
-from ..viewer.scene import COLOUR_BY, Viewer
 from . import CliError, add_model_args, load_model
+
+if TYPE_CHECKING:  # meshcat is slow to import: only when the command runs
+    from ..viewer.scene import Viewer
+
+#: --colour-by's choices: ``excavator_pin.viewer.scene.COLOUR_BY`` (a test checks they agree)
+COLOUR_BY = ("M_dynamic", "M_static", "P")
 
 
 def register(sub) -> None:
@@ -62,6 +68,8 @@ def run(args) -> int:
                 f"--html {html}: cannot write the scene there: {html.parent} is "
                 f"not an existing directory"
             )
+    from ..viewer.scene import Viewer
+
     exc = load_model(args)
     if args.html is not None:
         with Viewer(exc) as viewer:

@@ -27,9 +27,9 @@ import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import pinocchio as pin
 
 from .._repr import compact_repr
@@ -38,6 +38,9 @@ from ..model import kinematics as kin
 from ..model.loader import JOINT_ROLES, Excavator
 from .soil import Resistance, bucket_width, resistance
 from .task import Task, Trajectory, load_task, trajectory
+
+if TYPE_CHECKING:  # imported where used: slow to import, not needed by simulate()
+    import pandas as pd
 
 __all__ = ["CYCLE_COLUMNS", "CycleResult", "CycleSummary", "cycle_table", "simulate"]
 
@@ -399,6 +402,8 @@ class CycleResult:
 def cycle_table(result: CycleResult, extra: Mapping[str, np.ndarray] | None = None) -> pd.DataFrame:
     """The cycle.csv table: the contract columns :data:`CYCLE_COLUMNS`, then ``extra``
     columns (name → (N,) array) in their given order (e.g. hydraulics adds F_cyl_J …)."""
+    import pandas as pd
+
     cols: dict[str, np.ndarray] = {"t": result.t}
     for name, arr in (
         ("q", result.q),

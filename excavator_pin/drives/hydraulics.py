@@ -32,15 +32,18 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import pinocchio as pin
 
 from ..errors import HydraulicsError
 from ..model.loader import JOINT_ROLES, Excavator
 from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
 from .stability import Footprint
+
+if TYPE_CHECKING:  # imported where used: slow to import
+    import pandas as pd
 
 try:  # Python >= 3.11
     import tomllib
@@ -533,6 +536,8 @@ class DriveStates:
     def to_dataframe(self) -> pd.DataFrame:
         """Columns F_cyl_J [N], p_cyl_J [Pa], Q_cyl_J [m³/s] (J = boom, arm, bucket), then the
         swing drive and the pump."""
+        import pandas as pd
+
         cols: dict[str, np.ndarray] = {}
         for k, r in enumerate(CYLINDER_ROLES):
             cols[f"F_cyl_{r}"] = self.F[:, k]

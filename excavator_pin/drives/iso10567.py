@@ -20,9 +20,9 @@ bucket's mass for the hook load when the bucket stays on).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .._repr import compact_repr
 from ..errors import ExcavatorModelError, GridError
@@ -32,6 +32,9 @@ from ..workspace.statics import point_force_moments, static_moments
 from .hydraulics import Hydraulics
 from .iso6015 import linear_limit
 from .stability import segment_centres, segment_masses, support_moments
+
+if TYPE_CHECKING:  # imported where used: slow to import
+    import pandas as pd
 
 __all__ = [
     "DEFAULT_HEIGHTS",
@@ -156,6 +159,8 @@ class LiftCapacity:
     def to_dataframe(self) -> pd.DataFrame:
         """Tidy table: direction, height_m, radius_m, tipping_kg, hydraulic_kg, rated_kg, limit,
         hydraulic_limit, boom_rad, arm_rad."""
+        import pandas as pd
+
         rows = []
         for d, name in enumerate(DIRECTIONS):
             for i, h in enumerate(self.height):

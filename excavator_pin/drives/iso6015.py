@@ -25,9 +25,9 @@ convention of manufacturers' ratings; the tool force is then least for a given m
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .._repr import compact_repr
 from ..errors import HydraulicsError
@@ -36,6 +36,9 @@ from ..model.loader import JOINT_ROLES, Excavator
 from ..workspace.statics import point_force_moments, static_moments
 from .hydraulics import CYLINDER_ROLES, Hydraulics
 from .stability import support_moments
+
+if TYPE_CHECKING:  # imported where used: slow to import
+    import pandas as pd
 
 __all__ = ["ToolForce", "iso6015", "linear_limit", "max_radius_bucket_angle"]
 
@@ -92,6 +95,8 @@ class ToolForce:
 
     def to_dataframe(self) -> pd.DataFrame:
         """One row per pose: angles [rad], edge position [m], each limit's force [N], the limit."""
+        import pandas as pd
+
         cols = {f"{r}_rad": self.angles[:, k] for k, r in enumerate(JOINT_ROLES)}
         cols.update(
             tip_x_m=self.tip[:, 0],

@@ -20,14 +20,17 @@ from __future__ import annotations
 
 import weakref
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import pinocchio as pin
 
 from ..errors import ExcavatorPinError
 from ..model import kinematics as kin
 from ..model.loader import Excavator
+
+if TYPE_CHECKING:  # imported where used: slow to import
+    import pandas as pd
 
 __all__ = [
     "TIPPING_LINES",
@@ -155,6 +158,8 @@ class StabilityResult:
 
     def to_dataframe(self) -> pd.DataFrame:
         """Columns stability_margin_m, stability_ratio, cop_x_m, cop_y_m, tipping_line."""
+        import pandas as pd
+
         return pd.DataFrame(
             {
                 "stability_margin_m": self.margin,
