@@ -78,9 +78,8 @@ def test_drive_columns_follow_from_the_files_own_columns(exc, run):
 
 def test_cli_columns_are_a_direct_drive_states_call(exc, run):
     """Bit for bit: cycle.csv's drive and stability columns are drive_states() and stability()
-    of the cycle simulated afresh, written at %.10g (the CLI computes them once and passes
-    them to the csv, the summary and the figures)."""
-    df = pd.read_csv(run[2] / "cycle.csv")
+    of the cycle simulated afresh, written with every digit (the CLI computes them once and
+    passes them to the csv, the summary and the figures)."""
     hyd = load_hydraulics(exc)
     result = excavator_pin.simulate(exc, load_task(None))
     st = drive_states(exc, hyd, result.q, result.dq, result.M_dynamic)
@@ -98,10 +97,11 @@ def test_cli_columns_are_a_direct_drive_states_call(exc, run):
         "stability_margin_m": stab.margin,
     }
     in_memory = drive_columns(cycle_drives(exc, result))
+    # the python engine parses with float(): exact, whatever pandas' default float precision
+    df = pd.read_csv(run[2] / "cycle.csv", usecols=list(ref), engine="python")
     for name, values in ref.items():
         np.testing.assert_array_equal(in_memory[name], values, err_msg=name)
-        written = np.array([float(f"{v:.10g}") for v in values])
-        np.testing.assert_array_equal(df[name].to_numpy(), written, err_msg=name)
+        np.testing.assert_array_equal(df[name].to_numpy(), values, err_msg=name)
 
 
 def test_pump_power_in_summary_and_energy_balance(exc, run):
