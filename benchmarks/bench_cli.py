@@ -3,7 +3,8 @@
 In one run, best of several repetitions each:
 
 - imports: a fresh interpreter importing the command line and building its parser (what every
-  command pays before it starts), beside a bare interpreter start;
+  command pays before it starts), beside a bare interpreter start; "eager" adds what the old
+  top-level import loaded for every command (pandas, matplotlib, meshcat);
 - ``simulate()``: loading the model and the task, the simulation, the working-range envelope
   and the speed characters (figure 2b);
 - drives: cylinder, pump and stability states over the cycle (:func:`cycle_drives`) and their
@@ -78,6 +79,17 @@ def main(repeat: int = 5) -> None:
         )
         for _ in range(repeat)
     )
+    # before: the top level imported every subpackage, and with them pandas, matplotlib and
+    # meshcat, whatever the command
+    imports_old = min(
+        _python(
+            "import time; t = time.perf_counter(); from excavator_pin.cli import build_parser; "
+            "build_parser(); import pandas, matplotlib.figure, excavator_pin.viewer.scene, "
+            "excavator_pin.drives.figures, excavator_pin.workspace.figures; "
+            "print(time.perf_counter() - t)"
+        )
+        for _ in range(repeat)
+    )
 
     import numpy as np
 
@@ -142,7 +154,7 @@ def main(repeat: int = 5) -> None:
 
     runs = [_command(tmp / "command") for _ in range(repeat)]
     wall, cpu = min(r[0] for r in runs), min(r[1] for r in runs)
-    old_sum = start_wall + imports + t_sim + t_drives + t_csv_old + t_fig_serial
+    old_sum = start_wall + imports_old + t_sim + t_drives + t_csv_old + t_fig_serial
     new_sum = start_wall + imports + t_sim + t_drives + t_csv_new + t_fig_bg
 
     print(
@@ -152,7 +164,7 @@ def main(repeat: int = 5) -> None:
     )
     rows = [
         ("interpreter start", start_wall, start_wall),
-        ("imports + parser", imports, imports),
+        ("imports + parser: eager | lazy", imports_old, imports),
         ("simulate() + envelope + characters", t_sim, t_sim),
         ("drives + cycle table", t_drives, t_drives),
         ("cycle.csv: pandas %.10g | write_csv", t_csv_old, t_csv_new),
