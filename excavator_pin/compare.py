@@ -19,19 +19,22 @@ the reason in ``message`` and NaN figures; it is not an error. The figures (:fun
 overlay the models' moments and powers over the cycle, their peaks and energies, and their
 working ranges with the task's targets. Every number comes from the cycle results
 (:class:`~excavator_pin.cycle.results.CycleSummary`); nothing is recomputed here.
+
+Given each model's hydraulics (:func:`drive_table`, ``save(..., hydraulics=...)``), the table
+gets :data:`DRIVE_COLUMNS` after those: the drives' peaks over the cycle from
+:func:`~excavator_pin.drives.cycle_drives.cycle_drives` (NaN for a model without hydraulics).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from matplotlib.figure import Figure
 
 from .cycle.dynamics import simulate
 from .cycle.results import CycleResult
@@ -42,11 +45,17 @@ from .model import working_range
 from .model.excavator import JOINT_ROLES, Excavator
 from .model.loader import load
 
+if TYPE_CHECKING:  # imported where used: pandas and matplotlib are slow to import
+    import pandas as pd
+    from matplotlib.figure import Figure
+
 __all__ = [
     "COLUMNS",
+    "DRIVE_COLUMNS",
     "EXTRA_COLUMNS",
     "ModelRun",
     "compare",
+    "drive_table",
     "figures",
     "run_models",
     "save",
@@ -71,6 +80,17 @@ EXTRA_COLUMNS = (
     "status",
     "message",
     "warnings",
+)
+#: the columns the drives add after :data:`EXTRA_COLUMNS` (per joint: peak |cylinder force| [N]
+#: and peak pressure [Pa] of the joint's cylinder, of the swing drive for swing; per model: peak
+#: pump power [W], pump energy per cycle [J], least stability margin [m], the sidecar's path)
+DRIVE_COLUMNS = (
+    "F_cyl_peak_N",
+    "p_peak_Pa",
+    "pump_power_peak_W",
+    "pump_energy_J",
+    "stability_margin_min_m",
+    "hydraulics",
 )
 _ENVELOPE_KEYS = (
     "max_reach_ground_m",
@@ -165,6 +185,8 @@ def _value(mapping: Mapping[str, float | None], role: str) -> float:
 
 def table(runs: list[ModelRun]) -> pd.DataFrame:
     """The comparison table of :func:`run_models`' runs (see the module docstring)."""
+    import pandas as pd
+
     rows = []
     for run in runs:
         env = run.envelope.to_dict()
@@ -210,6 +232,40 @@ def table(runs: list[ModelRun]) -> pd.DataFrame:
             )
     df = pd.DataFrame(rows, columns=[*COLUMNS, *EXTRA_COLUMNS])
     return df.astype({"reachable": bool})
+
+
+def drive_table(runs: list[ModelRun], hydraulics: Sequence) -> pd.DataFrame:
+    """:data:`DRIVE_COLUMNS` for the rows of ``table(runs)``: ``hydraulics`` one
+    :class:`~excavator_pin.drives.hydraulics.Hydraulics` or None per run (NaN for None or an
+    unreachable task)."""
+    import pandas as pd
+
+    from .drives.cycle_drives import cycle_drives
+
+    if len(hydraulics) != len(runs):
+        raise ExcavatorModelError(
+            f"give one hydraulics (or None) per model: {len(runs)} models, {len(hydraulics)} given"
+        )
+    rows = []
+    for run, hyd in zip(runs, hydraulics, strict=True):
+        drives = None
+        if hyd is not None and run.result is not None:
+            drives = cycle_drives(run.excavator, run.result, hyd)
+        for role in JOINT_ROLES:
+            row = dict.fromkeys(DRIVE_COLUMNS, math.nan)
+            row["hydraulics"] = hyd.source if hyd is not None else ""
+            if drives is not None:
+                d = drives.states.summary(drives.t)
+                if role == "swing":
+                    row["p_peak_Pa"] = d["swing_pressure_peak_Pa"]
+                else:
+                    row["F_cyl_peak_N"] = d["cylinder_force_peak_N"][role]
+                    row["p_peak_Pa"] = d["cylinder_pressure_peak_Pa"][role]
+                row["pump_power_peak_W"] = d["pump_power_peak_W"]
+                row["pump_energy_J"] = d.get("pump_energy_J", math.nan)
+                row["stability_margin_min_m"] = drives.stability.summary()["stability_margin_min_m"]
+            rows.append(row)
+    return pd.DataFrame(rows, columns=list(DRIVE_COLUMNS))
 
 
 def compare(
@@ -263,6 +319,8 @@ def _shade_operations(ax, run: ModelRun, label: bool) -> None:
 def _time_figure(
     runs: list[ModelRun], field: str, scale: float, ylabel: str, title: str, static: bool
 ) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(11, 7.5), layout="constrained")
     axes = fig.subplots(2, 2, sharex=True).ravel()
     done = [r for r in runs if r.reachable]
@@ -304,6 +362,8 @@ def _time_figure(
 
 
 def _peaks_figure(df: pd.DataFrame) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(11, 4.8), layout="constrained")
     ax_m, ax_p, ax_e = fig.subplots(1, 3)
     labels = list(dict.fromkeys(df["model"]))
@@ -347,6 +407,8 @@ def _peaks_figure(df: pd.DataFrame) -> Figure:
 
 
 def _envelope_figure(runs: list[ModelRun]) -> Figure:
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(8, 8.5), layout="constrained")
     ax = fig.subplots()
     n = len(runs)
@@ -412,12 +474,19 @@ def figures(runs: list[ModelRun]) -> dict[str, Figure]:
     }
 
 
-def save(runs: list[ModelRun], out: str | Path) -> list[Path]:
-    """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths."""
+def save(runs: list[ModelRun], out: str | Path, hydraulics: Sequence | None = None) -> list[Path]:
+    """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths. With
+    ``hydraulics`` (one Hydraulics or None per run, not all None) compare.csv gets
+    :data:`DRIVE_COLUMNS` too (:func:`drive_table`)."""
+    import pandas as pd
+
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     path = out / "compare.csv"
-    table(runs).to_csv(path, index=False)
+    df = table(runs)
+    if hydraulics is not None and any(h is not None for h in hydraulics):
+        df = pd.concat([df, drive_table(runs, hydraulics)], axis=1)
+    df.to_csv(path, index=False)
     written = [path]
     for stem, fig in figures(runs).items():
         p = out / "figures" / f"{stem}.png"

@@ -11,7 +11,16 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from . import add_model_args, check_out, load_model, output_dir
+from . import (
+    NO_HYDRAULICS,
+    add_hydraulics_arg,
+    add_model_args,
+    add_out_arg,
+    check_out,
+    hydraulics_of,
+    load_model,
+    output_dir,
+)
 
 OUTPUTS = ("report.html",)
 
@@ -29,57 +38,36 @@ def register(sub) -> None:
     p.add_argument(
         "--task", default=None, metavar="TOML", help="task file (default: the shipped 16 t cycle)"
     )
-    p.add_argument(
-        "--hydraulics",
-        default=None,
-        metavar="PATH|none",
-        help="hydraulic sidecar, or none to leave out the drives and ratings "
-        "(default: <urdf stem>.hydraulics.toml beside the URDF, if there is one)",
-    )
-    p.add_argument(
-        "--out", default="out/report", metavar="DIR", help="output folder (default: out/report)"
-    )
+    add_hydraulics_arg(p, "the drives and ratings")
+    add_out_arg(p, "report", "report.html")
     p.add_argument(
         "--no-viewer", action="store_true", help="leave out the 3-D viewer (a smaller page)"
     )
     p.set_defaults(func=run)
 
 
-def _hydraulics(exc, text: str | None):
-    """The sidecar named by ``--hydraulics`` (None: the URDF's, if any; ``none``: off)."""
-    from ..drives.cycle_drives import sidecar_hydraulics
-    from ..drives.sidecar import load_hydraulics
-
-    if text is None:
-        return sidecar_hydraulics(exc)
-    if text.strip().lower() == "none":
-        return None
-    return load_hydraulics(exc, text)
-
-
 def run(args) -> int:
     check_out(args.out)
     exc = load_model(args)
-    hyd = _hydraulics(exc, args.hydraulics)
+    hyd = hydraulics_of(exc, args.hydraulics)
 
-    from ..cycle.dynamics import simulate
     from ..cycle.figures import save_cycle_figures
     from ..cycle.joint_trajectory import compare_characters
     from ..cycle.task_file import load_task
-    from ..drives.cycle_drives import cycle_drives, drive_summary, save_cycle_drive_figures
+    from ..drives.cycle_drives import drive_summary, save_cycle_drive_figures
     from ..model.working_range import envelope
+    from ..simulation import simulate_with_drives
     from ..viewer.report import write_report
     from .rate import rating_figures, ratings
 
     task = load_task(args.task)
-    result = simulate(exc, task)
+    result, drives = simulate_with_drives(exc, task, hydraulics=hyd)
     env = envelope(exc, task.dig.swing)
-    drives = cycle_drives(exc, result, hyd) if hyd is not None else None
     notes = list(result.summary.warnings)
     if hyd is None:
         notes.append(
             "drives and ratings left out: --hydraulics none"
-            if args.hydraulics is not None
+            if args.hydraulics == NO_HYDRAULICS
             else drive_summary(exc, None)["drives_note"]
         )
     else:

@@ -15,7 +15,18 @@ from ..cycle.results import CycleResult
 from ..cycle.task_file import load_task
 from ..model.excavator import Excavator
 from ..model.working_range import envelope
-from . import add_model_args, check_out, load_model, output_dir
+from . import (
+    NO_HYDRAULICS,
+    add_hydraulics_arg,
+    add_model_args,
+    add_out_arg,
+    check_out,
+    hydraulics_of,
+    load_model,
+    output_dir,
+)
+from .background import Background
+from .csvfile import write_csv
 
 if TYPE_CHECKING:
     from ..drives.cycle_drives import CycleDrives
@@ -38,7 +49,8 @@ def register(sub) -> None:
         metavar="TOML",
         help="task file (default: the shipped tasks/default_cycle.toml)",
     )
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    add_hydraulics_arg(p, "the cylinder, pump and stability outputs")
+    add_out_arg(p, "simulate", "cycle.csv, summary.json, figures/")
     p.set_defaults(func=run)
 
 
@@ -65,33 +77,42 @@ def _json_ready(value):
 def run(args) -> int:
     check_out(args.out)
     exc = load_model(args)
+    hyd = hydraulics_of(exc, args.hydraulics)
     task = load_task(args.task)
     from ..simulation import simulate_with_drives
 
     # the drives once, for the columns, the summary and the figures; cycle.csv is exactly
     # result.to_dataframe() (the contract columns, then the drives')
-    result, drives = simulate_with_drives(exc, task)
+    result, drives = simulate_with_drives(exc, task, hydraulics=hyd)
     env = envelope(exc, task.dig.swing)
     characters = compare_characters(exc, task)
     from ..cycle.figures import save_cycle_figures
     from ..drives.cycle_drives import save_cycle_drive_figures
 
     with output_dir(args.out, OUTPUTS) as tmp:
-        table = result.to_dataframe()
-        table.to_csv(tmp / "cycle.csv", index=False, float_format="%.10g")
-        summary = {
-            "model": str(exc.path),
-            "task": task.source,
-            "task_name": task.name,
-            "joints": dict(zip(("swing", "boom", "arm", "bucket"), exc.joint_names, strict=True)),
-            **result.summary.to_dict(),
-            **extra_summary(exc, result, drives),
-        }
-        (tmp / "summary.json").write_text(
-            json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n", encoding="utf-8"
-        )
-        figures = save_cycle_figures(result, tmp / "figures", env, characters)
-        figures += save_cycle_drive_figures(exc, drives, tmp / "figures")
+        # figure 2 a–d drawn in a forked child while this process does the rest (background)
+        with Background(lambda: save_cycle_figures(result, tmp / "figures", env, characters)) as bg:
+            write_csv(tmp / "cycle.csv", result.columns())
+            summary = {
+                "model": str(exc.path),
+                "task": task.source,
+                "task_name": task.name,
+                "joints": dict(
+                    zip(("swing", "boom", "arm", "bucket"), exc.joint_names, strict=True)
+                ),
+                **result.summary.to_dict(),
+                **extra_summary(exc, result, drives),
+            }
+            if args.hydraulics == NO_HYDRAULICS:
+                summary["drives_note"] = (
+                    f"--hydraulics {NO_HYDRAULICS}: no cylinder, pump or stability outputs"
+                )
+            (tmp / "summary.json").write_text(
+                json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n",
+                encoding="utf-8",
+            )
+            drive_figures = save_cycle_drive_figures(exc, drives, tmp / "figures")
+            figures = bg.result() + drive_figures
     out = Path(args.out)
     s = result.summary
     print(
