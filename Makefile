@@ -19,13 +19,17 @@ install-test: $(PY)
 demo: install
 	$(VENV)/bin/excavator-pin info models/excavator_16t.urdf
 	@echo
-	$(VENV)/bin/excavator-pin simulate models/excavator_16t.urdf --out $(OUT)/
+	$(VENV)/bin/excavator-pin simulate models/excavator_16t.urdf --out $(OUT)/simulate
 	$(VENV)/bin/excavator-pin sweep models/excavator_16t.urdf --out $(OUT)/sweep
 	$(VENV)/bin/excavator-pin rate models/excavator_16t.urdf --out $(OUT)/rate
+	$(VENV)/bin/excavator-pin compare models/excavator_16t.urdf models/excavator_16t_long_arm.urdf --out $(OUT)/compare
+	$(VENV)/bin/excavator-pin report models/excavator_16t.urdf --out $(OUT)/report
 	@echo
-	@echo "results: $(OUT)/cycle.csv, $(OUT)/summary.json, $(OUT)/figures/*.png"
-	@echo "space-static: $(OUT)/sweep/summary.json, $(OUT)/sweep/workspace.npz, $(OUT)/sweep/figures/*.png"
-	@echo "ratings: $(OUT)/rate/summary.json, $(OUT)/rate/lift_capacity.csv, $(OUT)/rate/figures/*.png"
+	@echo "time-dynamic: $(OUT)/simulate/cycle.csv, summary.json, figures/*.png"
+	@echo "space-static: $(OUT)/sweep/summary.json, maps.npz, workspace.npz, figures/*.png"
+	@echo "ratings: $(OUT)/rate/summary.json, lift_capacity.csv, figures/*.png"
+	@echo "two models compared: $(OUT)/compare/compare.csv, figures/*.png"
+	@echo "one page to send a colleague: $(OUT)/report/report.html"
 
 lint: install-test
 	$(VENV)/bin/ruff check .

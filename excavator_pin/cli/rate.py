@@ -10,9 +10,9 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..drives.hydraulics import Hydraulics
 from ..drives.iso6015 import ToolForce, iso6015
@@ -22,13 +22,6 @@ from ..drives.iso10567 import (
     LiftCapacity,
     lift_capacity,
     load_point_pose,
-)
-from ..drives.rating_figures import (
-    cylinder_figure,
-    digging_force_figure,
-    digging_force_map_figure,
-    lift_chart_figure,
-    lift_map_figure,
 )
 from ..drives.sidecar import load_hydraulics
 from ..drives.stability import segment_masses
@@ -45,6 +38,9 @@ from . import (
     load_model,
     output_dir,
 )
+
+if TYPE_CHECKING:  # matplotlib is slow to import: only when figures are drawn
+    from matplotlib.figure import Figure
 
 
 def register(sub) -> None:
@@ -179,6 +175,14 @@ def ratings(
 
 def rating_figures(exc: Excavator, r: Ratings, name: str) -> dict[str, Figure]:
     """The figures ``rate`` writes into figures/ (file name → figure), in order."""
+    from ..drives.rating_figures import (
+        cylinder_figure,
+        digging_force_figure,
+        digging_force_map_figure,
+        lift_chart_figure,
+        lift_map_figure,
+    )
+
     hyd = r.hydraulics
     return {
         "lift_chart.png": lift_chart_figure(r.lift, f"{name}: lift capacity", r.bucket_mass),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import threading
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -32,6 +33,9 @@ if TYPE_CHECKING:
     from ..drives.cycle_drives import CycleDrives
 
 OUTPUTS = ("cycle.csv", "summary.json", "figures")
+#: drawn in the forked child with the drive figures (the rest of figure 2 and the files are
+#: done meanwhile in the command's own process: about 1 s of drawing on each side)
+CHILD_FIGURES = ("fig2b_speeds.png", "fig2b_characters.png")
 
 
 def register(sub) -> None:
@@ -52,6 +56,11 @@ def register(sub) -> None:
     add_hydraulics_arg(p, "the cylinder, pump and stability outputs")
     add_out_arg(p, "simulate", "cycle.csv, summary.json, figures/")
     p.set_defaults(func=run)
+
+
+def _import_figures() -> None:
+    from ..cycle import figures  # noqa: F401
+    from ..drives import drive_figures  # noqa: F401
 
 
 def extra_summary(exc: Excavator, result: CycleResult, drives: CycleDrives | None) -> dict:
@@ -81,17 +90,30 @@ def run(args) -> int:
     task = load_task(args.task)
     from ..simulation import simulate_with_drives
 
+    # matplotlib (~0.3 s to import) loads in a thread while the cycle is computed; joined
+    # before the fork below, which needs a single thread
+    preload = threading.Thread(target=_import_figures, daemon=True)
+    preload.start()
     # the drives once, for the columns, the summary and the figures; cycle.csv is exactly
     # result.to_dataframe() (the contract columns, then the drives')
     result, drives = simulate_with_drives(exc, task, hydraulics=hyd)
     env = envelope(exc, task.dig.swing)
-    characters = compare_characters(exc, task)
-    from ..cycle.figures import save_cycle_figures
+    preload.join()
+    from ..cycle.figures import CYCLE_FIGURES, save_cycle_figures
     from ..drives.cycle_drives import save_cycle_drive_figures
 
     with output_dir(args.out, OUTPUTS) as tmp:
-        # figure 2 a–d drawn in a forked child while this process does the rest (background)
-        with Background(lambda: save_cycle_figures(result, tmp / "figures", env, characters)) as bg:
+        # the drive figures, the speed characters (computed there) and figure 2b drawn in a
+        # forked child while this process writes the files and draws figure 2 a, c, d
+        # (cli.background; about 1 s of drawing on each side, benchmarks/bench_cli.py)
+        def draw(names, characters=None):
+            return save_cycle_figures(result, tmp / "figures", env, characters, names=names)
+
+        def in_child():
+            figures = draw(CHILD_FIGURES, compare_characters(exc, task))
+            return figures + save_cycle_drive_figures(exc, drives, tmp / "figures")
+
+        with Background(in_child) as bg:
             write_csv(tmp / "cycle.csv", result.columns())
             summary = {
                 "model": str(exc.path),
@@ -111,8 +133,8 @@ def run(args) -> int:
                 json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n",
                 encoding="utf-8",
             )
-            drive_figures = save_cycle_drive_figures(exc, drives, tmp / "figures")
-            figures = bg.result() + drive_figures
+            here = draw([n for n in CYCLE_FIGURES if n not in CHILD_FIGURES])
+            figures = here + bg.result()
     out = Path(args.out)
     s = result.summary
     print(

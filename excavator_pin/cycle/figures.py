@@ -305,27 +305,44 @@ def power_figure(result: CycleResult) -> Figure:
     return fig
 
 
+#: the file names :func:`save_cycle_figures` writes, in order
+CYCLE_FIGURES = (
+    "fig2a_poses.png",
+    "fig2b_speeds.png",
+    "fig2c_moments.png",
+    "fig2d_power.png",
+    "fig2b_characters.png",
+)
+
+
 def save_cycle_figures(
     result: CycleResult,
     folder: str | Path,
     envelope: Envelope | None = None,
     characters: Mapping[str, Trajectory] | None = None,
     dpi: int = 120,
+    names: Sequence[str] = CYCLE_FIGURES,
 ) -> list[Path]:
-    """Write figure 2 a–d (and the characters comparison, if given) as PNGs into ``folder``."""
+    """Write figure 2 a–d (and the characters comparison, if given) as PNGs into ``folder``.
+
+    ``names``: the subset of :data:`CYCLE_FIGURES` to draw (e.g. to share them between two
+    processes); each is drawn only when asked for."""
+    unknown = sorted(set(names) - set(CYCLE_FIGURES))
+    if unknown:
+        raise ValueError(f"names {unknown}: not cycle figures; the figures are {CYCLE_FIGURES}")
+    makers = {
+        "fig2a_poses.png": lambda: poses_figure(result, envelope),
+        "fig2b_speeds.png": lambda: speeds_figure(result),
+        "fig2c_moments.png": lambda: moments_figure(result),
+        "fig2d_power.png": lambda: power_figure(result),
+        "fig2b_characters.png": (lambda: characters_figure(characters)) if characters else None,
+    }
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    figs = {
-        "fig2a_poses.png": poses_figure(result, envelope),
-        "fig2b_speeds.png": speeds_figure(result),
-        "fig2c_moments.png": moments_figure(result),
-        "fig2d_power.png": power_figure(result),
-    }
-    if characters:
-        figs["fig2b_characters.png"] = characters_figure(characters)
     paths = []
-    for name, fig in figs.items():
-        path = folder / name
-        fig.savefig(path, dpi=dpi)
-        paths.append(path)
+    for name in CYCLE_FIGURES:
+        if name in names and makers[name] is not None:
+            path = folder / name
+            makers[name]().savefig(path, dpi=dpi)
+            paths.append(path)
     return paths

@@ -54,19 +54,14 @@ class CycleDrives:
         """cycle.csv columns in order: F_cyl_J [N], p_cyl_J [Pa], Q_cyl_J [m³/s] for boom, arm,
         bucket; stability_margin_m [m]; then stability_ratio [-], cop_x_m, cop_y_m [m],
         p_swing_Pa, Q_swing_m3_s, Q_pump_m3_s, P_pump_W."""
-        drives = self.states.to_dataframe()
-        stab = self.stability.to_dataframe()
-        cols = {
-            c: drives[c].to_numpy()
-            for c in drives.columns
-            if c.startswith(("F_cyl_", "p_cyl_", "Q_cyl_"))
-        }
-        cols["stability_margin_m"] = stab["stability_margin_m"].to_numpy()
-        cols["stability_ratio"] = stab["stability_ratio"].to_numpy()
-        cols["cop_x_m"] = stab["cop_x_m"].to_numpy()
-        cols["cop_y_m"] = stab["cop_y_m"].to_numpy()
+        drives = self.states.columns()
+        cols = {c: v for c, v in drives.items() if c.startswith(("F_cyl_", "p_cyl_", "Q_cyl_"))}
+        cols["stability_margin_m"] = self.stability.margin
+        cols["stability_ratio"] = self.stability.ratio
+        cols["cop_x_m"] = self.stability.cop[:, 0]
+        cols["cop_y_m"] = self.stability.cop[:, 1]
         for c in ("p_swing_Pa", "Q_swing_m3_s", "Q_pump_m3_s", "P_pump_W"):
-            cols[c] = drives[c].to_numpy()
+            cols[c] = drives[c]
         return cols
 
     def summary(self) -> dict:

@@ -117,7 +117,10 @@ def stability_figure(
         ax.fill(outline[:, 0], outline[:, 1], color="0.85")
     poly = footprint.tipping_polygon()
     ax.plot(poly[:, 0], poly[:, 1], "r--", lw=1)
-    sc = ax.scatter(st.cop[:, 0], st.cop[:, 1], c=t, s=4, cmap="viridis")
+    # the path as at most ~1000 markers (a cycle has 10⁴–10⁵ samples; every marker drawn alone
+    # costs ~0.3 s and shows the same path)
+    every = max(1, len(t) // 1000)
+    sc = ax.scatter(st.cop[::every, 0], st.cop[::every, 1], c=t[::every], s=4, cmap="viridis")
     fig.colorbar(sc, ax=ax, label="time [s]", shrink=0.6)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m] (forward)")

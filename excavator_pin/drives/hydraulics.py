@@ -241,11 +241,10 @@ class DriveStates:
     over_flow: np.ndarray
     pump_efficiency: float
 
-    def to_dataframe(self) -> pd.DataFrame:
+    def columns(self) -> dict[str, np.ndarray]:
         """Columns F_cyl_J [N], p_cyl_J [Pa], Q_cyl_J [m³/s] (J = boom, arm, bucket), then the
-        swing drive and the pump."""
-        import pandas as pd
-
+        swing drive (p_swing_Pa, Q_swing_m3_s) and the pump (Q_pump_m3_s, P_pump_W), in order:
+        name → (N,) array (no pandas)."""
         cols: dict[str, np.ndarray] = {}
         for k, r in enumerate(CYLINDER_ROLES):
             cols[f"F_cyl_{r}"] = self.F[:, k]
@@ -255,7 +254,13 @@ class DriveStates:
         cols["Q_swing_m3_s"] = self.Q_swing
         cols["Q_pump_m3_s"] = self.Q_pump
         cols["P_pump_W"] = self.P_pump
-        return pd.DataFrame(cols)
+        return cols
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """:meth:`columns` as a table."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns())
 
     def summary(self, t: np.ndarray | None = None) -> dict:
         """Peaks (and, given the times t [s], mean power and energy) for summary.json."""
