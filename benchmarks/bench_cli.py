@@ -11,9 +11,9 @@ In one run, best of several repetitions each:
   cycle.csv columns;
 - CSV: cycle.csv written by the old pandas writer (``to_csv(float_format="%.10g")``, 10
   digits) and by the new one (:func:`~excavator_pin.cli.csvfile.write_csv`, every digit);
-- figures: the seven figures drawn one after the other, and with figure 2 a–d in a forked
-  child while this process draws the drive figures (:class:`~excavator_pin.cli.background.
-  Background`, what the command does);
+- figures: the seven figures drawn one after the other, and shared as the command shares them
+  (:class:`~excavator_pin.cli.background.Background`: the drive figures and figure 2b in a
+  forked child while this process draws figure 2 a, c, d);
 - total: the whole command, ``python -m excavator_pin simulate --out DIR``, wall clock and
   the CPU time (user + system) it used; the machine's load shows in the wall clock only.
 
@@ -95,8 +95,9 @@ def main(repeat: int = 5) -> None:
 
     from excavator_pin.cli.background import Background
     from excavator_pin.cli.csvfile import write_csv
+    from excavator_pin.cli.simulate import CHILD_FIGURES
     from excavator_pin.cycle.dynamics import simulate
-    from excavator_pin.cycle.figures import save_cycle_figures
+    from excavator_pin.cycle.figures import CYCLE_FIGURES, save_cycle_figures
     from excavator_pin.cycle.joint_trajectory import compare_characters
     from excavator_pin.cycle.results import cycle_table
     from excavator_pin.cycle.task_file import load_task
@@ -145,9 +146,14 @@ def main(repeat: int = 5) -> None:
         save_cycle_figures(result, tmp / "serial", env, characters)
         save_cycle_drive_figures(exc, drives, tmp / "serial")
 
-    def figures_background():
-        with Background(lambda: save_cycle_figures(result, tmp / "bg", env, characters)) as bg:
-            save_cycle_drive_figures(exc, drives, tmp / "bg")
+    def figures_background():  # the command's split (cli/simulate.py)
+        def in_child():
+            save_cycle_figures(result, tmp / "bg", env, characters, names=CHILD_FIGURES)
+            return save_cycle_drive_figures(exc, drives, tmp / "bg")
+
+        with Background(in_child) as bg:
+            rest = [n for n in CYCLE_FIGURES if n not in CHILD_FIGURES]
+            save_cycle_figures(result, tmp / "bg", env, characters, names=rest)
             bg.result()
 
     figures_serial()  # warm: fonts, caches

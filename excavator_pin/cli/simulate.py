@@ -58,7 +58,10 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _import_figures() -> None:
+def _preload() -> None:
+    """Import what writing the outputs needs (matplotlib, pyarrow: ~0.6 s together)."""
+    import pyarrow.csv  # noqa: F401
+
     from ..cycle import figures  # noqa: F401
     from ..drives import drive_figures  # noqa: F401
 
@@ -90,9 +93,9 @@ def run(args) -> int:
     task = load_task(args.task)
     from ..simulation import simulate_with_drives
 
-    # matplotlib (~0.3 s to import) loads in a thread while the cycle is computed; joined
+    # matplotlib and pyarrow load in a thread while the cycle is computed; joined
     # before the fork below, which needs a single thread
-    preload = threading.Thread(target=_import_figures, daemon=True)
+    preload = threading.Thread(target=_preload, daemon=True)
     preload.start()
     # the drives once, for the columns, the summary and the figures; cycle.csv is exactly
     # result.to_dataframe() (the contract columns, then the drives')
