@@ -3,10 +3,14 @@
 :func:`load` returns an :class:`~.excavator.Excavator`: the read-only Pinocchio model with its
 data and geometry, and the role mapping (swing, boom, arm, bucket joints; tip and payload
 frames) that lets every other module work on any URDF without knowing its names. The user's
-file is checked first (:mod:`.urdf_checks`), then the roles are resolved on the built model:
+file is checked first (:mod:`.urdf_tree`: its size and link tree, so Pinocchio's parser never
+sees a loop; :mod:`.urdf_checks`: its numbers; :mod:`.urdf_meshes`: its meshes, within the
+package roots), then the roles are resolved on the built model:
 each role joint is revolute or continuous, they run swing → boom → arm → bucket, the tip and
 payload frames sit on the bucket, every segment has a mass. The support is always a
 free-flyer zero joint: when the URDF has no floating joint, the loader adds it as the root.
+Mimic joints are built as Pinocchio mimic joints: they follow the joint they mimic. Every
+message is one line: names are written with ``repr``, Pinocchio's messages are folded.
 """
 
 from __future__ import annotations
@@ -27,14 +31,9 @@ import pinocchio as pin
 
 from ..errors import ExcavatorModelError
 from .excavator import DEFAULT_ROLES, FRAME_ROLES, JOINT_ROLES, Excavator
-from .urdf_checks import (
-    check_inertials,
-    check_limits,
-    check_numbers,
-    drop_missing_meshes,
-    mesh_search_dirs,
-    parse,
-)
+from .urdf_checks import check_axes, check_inertials, check_limits, check_numbers
+from .urdf_meshes import drop_missing_meshes, mesh_search_dirs
+from .urdf_tree import check_tree, parse
 
 __all__ = ["default_model_path", "load"]
 
@@ -49,26 +48,36 @@ def _is_revolute(joint: pin.JointModel) -> bool:
     return joint.nv == 1 and joint.shortname().startswith("JointModelR")
 
 
-def _role_joint(model: pin.Model, role: str, name: str) -> int:
+def _names(names) -> str:
+    return ", ".join(repr(n) for n in names) or "(none)"
+
+
+def _role_joint(model: pin.Model, root: ElementTree.Element, role: str, name: str) -> int:
     revolute = [
         n for n, j in zip(model.names[1:], model.joints[1:], strict=True) if _is_revolute(j)
     ]
     if not model.existJointName(name):
+        xml = {j.get("name"): j for j in root.findall("joint")}
+        if name in xml:  # Pinocchio merges fixed joints into frames
+            raise ExcavatorModelError(
+                f"role {role!r}: joint {name!r} is {xml[name].get('type')}, but a revolute or "
+                f"continuous joint is needed; the revolute joints are: {_names(revolute)}"
+            )
+        child = {j.find("child").get("link"): n for n, j in xml.items()}
+        hint = f"; {name!r} is a link, its parent joint is {child[name]!r}" if name in child else ""
         others = [
             n
             for n, j in zip(model.names[1:], model.joints[1:], strict=True)
             if j.shortname() != "JointModelFreeFlyer"
         ]  # the zero joint has no role
         raise ExcavatorModelError(
-            f"role {role!r}: no joint {name!r} in the URDF; its joints "
-            f"are: {', '.join(others) or '(none)'}"
+            f"role {role!r}: no joint {name!r} in the URDF{hint}; its joints are: {_names(others)}"
         )
     jid = model.getJointId(name)
     if not _is_revolute(model.joints[jid]):
         raise ExcavatorModelError(
             f"role {role!r}: joint {name!r} is {model.joints[jid].shortname()}, but a revolute "
-            f"or continuous joint is needed; the revolute joints are: "
-            f"{', '.join(revolute) or '(none)'}"
+            f"or continuous joint is needed; the revolute joints are: {_names(revolute)}"
         )
     return jid
 
@@ -80,7 +89,7 @@ def _role_frame(model: pin.Model, role: str, name: str) -> int:
     if not model.existFrame(name):
         raise ExcavatorModelError(
             f"role {role!r}: no frame {name!r} in the URDF; its links and "
-            f"fixed joints are: {', '.join(dict.fromkeys(names))}"
+            f"fixed joints are: {_names(dict.fromkeys(names))}"
         )
     if model.existFrame(name, pin.FrameType.BODY):
         return model.getFrameId(name, pin.FrameType.BODY)
@@ -88,12 +97,22 @@ def _role_frame(model: pin.Model, role: str, name: str) -> int:
 
 
 def _limits(root: ElementTree.Element, name: str, continuous: bool) -> tuple[float, float, float]:
-    joint = next(j for j in root.iter("joint") if j.get("name") == name)
+    joint = next(j for j in root.findall("joint") if j.get("name") == name)
     limit = joint.find("limit")
     vel = float(limit.get("velocity")) if limit is not None and limit.get("velocity") else math.nan
     if continuous:
         return -math.inf, math.inf, vel
     return float(limit.get("lower")), float(limit.get("upper")), vel
+
+
+def _one_line(text: str) -> str:
+    """A third-party message in one line: Coal's "From file / in function / at line" preamble
+    and its "Hint:" dropped, the other lines joined."""
+    lines = [ln.strip() for ln in str(text).splitlines() if ln.strip()]
+    start = next((i for i, ln in enumerate(lines) if ln.startswith("message:")), None)
+    if start is not None:
+        lines = [lines[start][len("message:") :].strip(), *lines[start + 1 :]]
+    return "; ".join(ln for ln in lines if not ln.startswith("Hint:")) or "(no message)"
 
 
 @contextlib.contextmanager
@@ -154,27 +173,33 @@ def load(
                 f"role {key!r}: the URDF name must be a non-empty string, got {value!r}"
             )
         merged[key] = value
+    check_tree(root)
     check_numbers(root)
     check_inertials(root)
+    check_axes(root)
     drop_missing_meshes(root, path, mesh_search_dirs(path, package_dirs))
     xml = ElementTree.tostring(root, encoding="unicode")
 
-    floating = [j.get("name") for j in root.iter("joint") if j.get("type") == "floating"]
+    floating = [j.get("name") for j in root.findall("joint") if j.get("type") == "floating"]
     if len(floating) > 1:
         raise ExcavatorModelError(
-            f"{path}: {len(floating)} floating joints ({floating}); an excavator has one zero joint"
+            f"{path}: {len(floating)} floating joints ({_names(floating)}); an excavator has one "
+            f"zero joint"
         )
     check_limits(root)
+    mimic = any(j.find("mimic") is not None for j in root.findall("joint"))
     try:
         with _captured_stderr() as parser_said, warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if floating:
-                model = pin.buildModelFromXML(xml)
+                model = pin.buildModelFromXML(xml, mimic)
             else:
-                model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer(), "zero_joint")
+                model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer(), "zero_joint", mimic)
     except (RuntimeError, ValueError) as exc:
         detail = next((ln for ln in parser_said if ln.startswith("Error:")), str(exc))
-        raise ExcavatorModelError(f"{path}: Pinocchio cannot build the model: {detail}") from None
+        raise ExcavatorModelError(
+            f"{path}: Pinocchio cannot build the model: {_one_line(detail)}"
+        ) from None
     base = model.getJointId(floating[0] if floating else "zero_joint")
     if base != 1 or model.joints[base].shortname() != "JointModelFreeFlyer":
         raise ExcavatorModelError(
@@ -182,7 +207,7 @@ def load(
             f"root link to the undercarriage"
         )
 
-    jids = tuple(_role_joint(model, r, merged[r]) for r in JOINT_ROLES)
+    jids = tuple(_role_joint(model, root, r, merged[r]) for r in JOINT_ROLES)
     chain = (base, *jids)
     for a, b in zip(chain[:-1], chain[1:], strict=True):
         if not _is_ancestor(model, a, b):
@@ -216,7 +241,7 @@ def load(
             model, xml, pin.GeometryType.COLLISION, package_dirs=dirs
         )
     except (RuntimeError, ValueError) as exc:
-        raise ExcavatorModelError(f"{path}: cannot build the geometry: {exc}") from None
+        raise ExcavatorModelError(f"{path}: cannot build the geometry: {_one_line(exc)}") from None
     return Excavator(
         model=model,
         data=model.createData(),

@@ -3,34 +3,47 @@
 Pinocchio's URDF parser accepts files that cannot be an excavator, or fails on them with a
 message that names no element. These checks read the XML first and raise
 :class:`~excavator_pin.errors.ExcavatorModelError` naming the link or joint and the bad value:
-the file exists and is a ``<robot>``, every number is a finite number, every inertia is
-positive definite and obeys the triangle inequality, revolute and prismatic joints have
-position limits with lower < upper. Meshes are looked up in the package directories; a
-missing mesh only warns (:class:`~excavator_pin.errors.ExcavatorModelWarning`) and drops
-that visual.
+every number is a finite number, lengths are at most :data:`MAX_LENGTH`, masses at most
+:data:`MAX_MASS` and inertias at most :data:`MAX_INERTIA`, every inertia is positive definite
+and obeys the triangle inequality, the axis of a joint that moves is not zero, revolute and
+prismatic joints have position limits with lower < upper. The file itself and its link tree
+are checked in :mod:`.urdf_tree`, the meshes resolved in :mod:`.urdf_meshes`.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import warnings
-from pathlib import Path
 from xml.etree import ElementTree
 
 import numpy as np
 
-from ..errors import ExcavatorModelError, ExcavatorModelWarning
+from ..errors import ExcavatorModelError
 
 __all__ = [
+    "MAX_INERTIA",
+    "MAX_LENGTH",
+    "MAX_MASS",
+    "check_axes",
     "check_inertials",
     "check_limits",
     "check_numbers",
-    "drop_missing_meshes",
-    "mesh_search_dirs",
-    "parse",
 ]
 
+#: the heaviest link [kg]: the largest mining excavators weigh about 1,000 t in all
+MAX_MASS = 1e6
+#: the largest inertia component [kg·m²]: 1,000 t at a radius of gyration of 10 m
+MAX_INERTIA = 1e8
+#: the longest origin offset or shape size [m]; an excavator reaches some 10 to 30 m
+MAX_LENGTH = 1e3
+#: the smallest length of a joint axis that is taken as a direction (it is normalised)
+MIN_AXIS = 1e-9
+
+_LENGTHS = {
+    "origin": ("xyz",),
+    "box": ("size",),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+}
 _FLOAT_ATTRS = {
     "origin": ("xyz", "rpy"),
     "mass": ("value",),
@@ -42,23 +55,6 @@ _FLOAT_ATTRS = {
     "sphere": ("radius",),
     "mesh": ("scale",),
 }
-
-
-def parse(path: Path) -> ElementTree.Element:
-    """The URDF's ``<robot>`` element; the file must exist and be XML."""
-    if path.is_dir():
-        raise ExcavatorModelError(
-            f"URDF file not found: {path} is a directory; give the .urdf file in it"
-        )
-    if not path.is_file():
-        raise ExcavatorModelError(f"URDF file not found: {path}")
-    try:
-        root = ElementTree.parse(path).getroot()
-    except ElementTree.ParseError as exc:
-        raise ExcavatorModelError(f"{path} is not valid XML: {exc}") from None
-    if root.tag != "robot":
-        raise ExcavatorModelError(f"{path}: root element is <{root.tag}>, a URDF needs <robot>")
-    return root
 
 
 def _owner(el: ElementTree.Element, parents: dict) -> str:
@@ -85,6 +81,11 @@ def check_numbers(root: ElementTree.Element) -> None:
                 raise ExcavatorModelError(
                     f"{_owner(el, parents)}: <{el.tag} {attr}={text!r}> is not finite"
                 )
+            if attr in _LENGTHS.get(el.tag, ()) and any(abs(v) > MAX_LENGTH for v in values):
+                raise ExcavatorModelError(
+                    f"{_owner(el, parents)}: <{el.tag} {attr}={text!r}> exceeds the limit of "
+                    f"{MAX_LENGTH:g} m (an excavator reaches some 10 to 30 m)"
+                )
 
 
 def check_inertials(root: ElementTree.Element) -> None:
@@ -98,6 +99,11 @@ def check_inertials(root: ElementTree.Element) -> None:
         name = link.get("name")
         if mass < 0:
             raise ExcavatorModelError(f"link {name!r}: mass {mass} kg is negative")
+        if mass > MAX_MASS:
+            raise ExcavatorModelError(
+                f"link {name!r}: mass {mass:g} kg exceeds the limit of {MAX_MASS:g} kg (the "
+                f"largest excavators weigh about 1,000 t in all)"
+            )
         if mass == 0:
             continue
         el = inertial.find("inertia")
@@ -105,6 +111,12 @@ def check_inertials(root: ElementTree.Element) -> None:
             k: float(el.get(k, "0")) if el is not None else 0.0
             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
         }
+        big = next((k for k, v in g.items() if abs(v) > MAX_INERTIA), None)
+        if big is not None:
+            raise ExcavatorModelError(
+                f"link {name!r}: inertia {big} {g[big]:g} kg·m² exceeds the limit of "
+                f"{MAX_INERTIA:g} kg·m² (1,000 t at a radius of gyration of 10 m)"
+            )
         inertia = np.array(
             [
                 [g["ixx"], g["ixy"], g["ixz"]],
@@ -126,49 +138,6 @@ def check_inertials(root: ElementTree.Element) -> None:
             )
 
 
-def mesh_search_dirs(path: Path, extra) -> list[Path]:
-    """Folders searched for meshes: ``extra``, ``ROS_PACKAGE_PATH``, the URDF's folders."""
-    dirs = [Path(d) for d in (extra or [])]
-    dirs += [Path(d) for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
-    return dirs + list(path.parent.parents) + [path.parent]
-
-
-def _resolve_mesh(filename: str, path: Path, dirs: list[Path]) -> Path | None:
-    if filename.startswith("package://"):
-        package, _, rest = filename[len("package://") :].partition("/")
-        for d in dirs:
-            for cand in (d / package / rest, d / rest if d.name == package else None):
-                if cand is not None and cand.is_file():
-                    return cand
-        return None
-    if filename.startswith("file://"):
-        cand = Path(filename[len("file://") :])
-    else:
-        cand = Path(filename) if os.path.isabs(filename) else path.parent / filename
-    return cand if cand.is_file() else None
-
-
-def drop_missing_meshes(root: ElementTree.Element, path: Path, dirs: list[Path]) -> None:
-    """Resolve mesh paths to absolute files; drop (with a warning) visuals whose mesh is missing."""
-    for link in root.iter("link"):
-        for kind in ("visual", "collision"):
-            for el in list(link.findall(kind)):
-                mesh = el.find("geometry/mesh")
-                if mesh is None:
-                    continue
-                found = _resolve_mesh(mesh.get("filename", ""), path, dirs)
-                if found is None:
-                    warnings.warn(
-                        f"link {link.get('name')!r}: mesh {mesh.get('filename')!r} not "
-                        f"found; the {kind} is left out",
-                        ExcavatorModelWarning,
-                        stacklevel=3,
-                    )
-                    link.remove(el)
-                else:
-                    mesh.set("filename", str(found))
-
-
 def check_limits(root: ElementTree.Element) -> None:
     """Revolute and prismatic joints need position limits, lower < upper (URDF spec)."""
     for joint in root.iter("joint"):
@@ -185,4 +154,23 @@ def check_limits(root: ElementTree.Element) -> None:
         if not lo < hi:
             raise ExcavatorModelError(
                 f"joint {name!r}: limits reversed or empty, lower {lo} >= upper {hi}"
+            )
+
+
+def check_axes(root: ElementTree.Element) -> None:
+    """The axis of every revolute, continuous or prismatic joint has three numbers, not all 0."""
+    for joint in root.findall("joint"):
+        if joint.get("type") not in ("revolute", "continuous", "prismatic"):
+            continue
+        axis = joint.find("axis")
+        text = "1 0 0" if axis is None else axis.get("xyz", "1 0 0")  # the URDF default
+        values = [float(x) for x in text.split()]
+        if len(values) != 3:
+            raise ExcavatorModelError(
+                f"joint {joint.get('name')!r}: <axis xyz={text!r}> needs three numbers"
+            )
+        if math.hypot(*values) < MIN_AXIS:
+            raise ExcavatorModelError(
+                f"joint {joint.get('name')!r} ({joint.get('type')}): <axis xyz={text!r}> is "
+                f'zero; give the direction it moves about, e.g. xyz="0 1 0"'
             )
