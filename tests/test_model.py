@@ -147,7 +147,11 @@ UR5_ROLES = {
 def test_example_robot_data_ur5_loads_with_roles_and_matches_pinocchio():
     path, share = _ur5_urdf()
     assert path.is_file(), path
-    exc = excavator_pin.load(path, UR5_ROLES)
+    with pytest.warns(ExcavatorModelWarning, match="not found in the package roots"):
+        excavator_pin.load(path, UR5_ROLES)  # its package root is not the URDF's folder
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        exc = excavator_pin.load(path, UR5_ROLES, package_dirs=[share])
     direct = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     data = direct.createData()
     assert exc.model.nq == direct.nq and exc.model.nv == direct.nv

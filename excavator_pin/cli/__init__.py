@@ -77,7 +77,8 @@ def parse_roles(text: str | None) -> dict[str, str]:
 
 
 def add_model_args(parser: argparse.ArgumentParser) -> None:
-    """The URDF positional argument (default: the shipped 16 t model) and ``--roles``."""
+    """The URDF positional argument (default: the shipped 16 t model), ``--roles`` and
+    ``--package-dir``."""
     parser.add_argument(
         "urdf", nargs="?", default=None, help="excavator URDF (default: the shipped 16 t model)"
     )
@@ -87,6 +88,14 @@ def add_model_args(parser: argparse.ArgumentParser) -> None:
         metavar="ROLE=NAME,...",
         help="map roles onto the URDF, e.g. boom=boom_joint,tip=edge "
         f"(roles: {', '.join(DEFAULT_ROLES)})",
+    )
+    parser.add_argument(
+        "--package-dir",
+        action="append",
+        default=None,
+        metavar="DIR",
+        help="a folder holding the URDF's package:// packages (repeatable; besides the URDF's "
+        "own folder and ROS_PACKAGE_PATH)",
     )
 
 
@@ -141,7 +150,7 @@ def hydraulics_of(exc: Excavator, choice: str | None, option: str = "--hydraulic
 
 def load_model(args: argparse.Namespace) -> Excavator:
     """Load the excavator named by :func:`add_model_args`' arguments."""
-    return load(args.urdf, parse_roles(args.roles))
+    return load(args.urdf, parse_roles(args.roles), package_dirs=args.package_dir)
 
 
 def check_out(out: str | Path, option: str = "--out") -> Path:
@@ -249,6 +258,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout = stdout
 
 
+def one_line(text: str) -> str:
+    """``text`` with its line breaks folded into spaces: an error is always one line."""
+    return " ".join(part.strip() for part in text.splitlines() if part.strip())
+
+
 def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
@@ -256,7 +270,7 @@ def _main(argv: Sequence[str] | None) -> int:
             warnings.simplefilter("default")
             return int(args.func(args) or 0)
     except ExcavatorPinError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)

@@ -124,8 +124,10 @@ def _loop(start: str, parent: dict[str, tuple[str, str]]) -> list[str]:
     while True:
         up = parent[path[-1]][1]
         if up in seen:
-            loop = path[path.index(up) :]
-            return [*reversed(loop), loop[-1]]
+            loop = path[path.index(up) :][::-1]  # parent → child order
+            k = loop.index(start) if start in loop else 0
+            loop = loop[k:] + loop[:k]
+            return [*loop, loop[0]]
         path.append(up)
         seen.add(up)
 
