@@ -24,6 +24,7 @@ from excavator_pin.cli import main
 from excavator_pin.errors import ExcavatorModelWarning
 from excavator_pin.model.urdf_checks import MAX_INERTIA, MAX_LENGTH, MAX_MASS
 from excavator_pin.model.urdf_tree import (
+    MAX_GEOMETRIES,
     MAX_LINKS,
     MAX_MOVING_JOINTS,
     MAX_URDF_BYTES,
@@ -318,6 +319,15 @@ def test_too_many_links_are_refused(tmp_path, capsys):
     assert path.stat().st_size < MAX_URDF_BYTES
     assert main(["info", str(path)]) == 2
     _assert_one_error_line(capsys, rf"links, more than the limit of {MAX_LINKS:,}")
+
+
+@pytest.mark.parametrize("kind", ["visual", "collision"])
+def test_too_many_geometries_are_refused(tmp_path, capsys, kind):
+    box = f'<{kind}><geometry><box size="0.1 0.1 0.1"/></geometry></{kind}>'
+    tail = f'<link name="x">{box * (MAX_GEOMETRIES + 1)}</link>' + _fixed("j", "upper", "x")
+    path = _urdf(tmp_path / "m.urdf", tail)
+    assert main(["info", str(path)]) == 2
+    _assert_one_error_line(capsys, rf"<{kind}> elements, more than the limit of {MAX_GEOMETRIES}")
 
 
 def _chain(n: int) -> str:

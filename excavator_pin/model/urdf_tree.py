@@ -5,8 +5,9 @@ building a model takes time and memory that grow faster than the file. So the fi
 with bounds first (:func:`parse`: at most :data:`MAX_URDF_BYTES` bytes, elements nested at
 most :data:`MAX_XML_DEPTH` deep) and its link tree is checked (:func:`check_tree`): unique
 names, every joint joins two links of the file, every link has at most one parent joint,
-one root, no loop, at most :data:`MAX_LINKS` links and :data:`MAX_MOVING_JOINTS` joints
-that move, mimic joints that follow a moving joint. Every failure raises
+one root, no loop, at most :data:`MAX_LINKS` links, :data:`MAX_MOVING_JOINTS` joints
+that move and :data:`MAX_GEOMETRIES` visuals (and collisions), mimic joints that follow a
+moving joint. Every failure raises
 :class:`~excavator_pin.errors.ExcavatorModelError` naming the element (names are written
 with ``repr``, so a name cannot break the message's line). The limits are documented in
 ``docs/guide/limits_model.md``.
@@ -20,6 +21,7 @@ from xml.etree import ElementTree
 from ..errors import ExcavatorModelError
 
 __all__ = [
+    "MAX_GEOMETRIES",
     "MAX_LINKS",
     "MAX_MOVING_JOINTS",
     "MAX_URDF_BYTES",
@@ -37,6 +39,9 @@ MAX_LINKS = 1000
 #: the most joints that move (revolute, continuous, prismatic, planar, floating); an
 #: excavator has 4 to 10; model building and the analyses grow fast with this number
 MAX_MOVING_JOINTS = 64
+#: the most <visual> elements, and the most <collision> elements, in a model; an excavator
+#: has tens; Pinocchio's geometry model takes seconds from some thousand on
+MAX_GEOMETRIES = 500
 #: the joint types of the URDF standard
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 _MOVING = ("revolute", "continuous", "prismatic", "floating", "planar")
@@ -116,6 +121,13 @@ def _check_sizes(root: ElementTree.Element) -> None:
             f"the URDF has {len(moving):,} joints that move, more than the limit of "
             f"{MAX_MOVING_JOINTS} (an excavator has 4 to 10)"
         )
+    for kind in ("visual", "collision"):
+        count = sum(len(link.findall(kind)) for link in links)
+        if count > MAX_GEOMETRIES:
+            raise ExcavatorModelError(
+                f"the URDF has {count:,} <{kind}> elements, more than the limit of "
+                f"{MAX_GEOMETRIES} (an excavator has tens)"
+            )
 
 
 def _loop(start: str, parent: dict[str, tuple[str, str]]) -> list[str]:
