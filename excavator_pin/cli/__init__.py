@@ -1,27 +1,30 @@
 """The ``excavator-pin`` command line: one module per sub-command, shared helpers here.
 
 Every sub-command module has ``register(subparsers)``. Errors of the package (bad input) print
-one line ``error: …`` on stderr and exit 2; output directories are written atomically, so a
-failed run leaves no half output (:func:`output_dir`).
+one line ``error: …`` on stderr and exit 2; output folders are locked, staged and committed
+whole, holding only the tool's own files (:mod:`.outputs`: :func:`check_out`, :func:`output_dir`);
+SIGTERM and SIGINT end a run with 143 and 130, leaving nothing temporary.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib
 import io
 import os
-import shutil
+import signal
 import sys
-import tempfile
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from ..errors import ExcavatorPinError
 from ..model.excavator import DEFAULT_ROLES, Excavator
 from ..model.loader import load
+from . import outputs
+from .outputs import check_out, output_dir
+
+__all__ = ["CliError", "build_parser", "check_out", "main", "output_dir"]
 
 COMMANDS = ("info", "simulate", "sweep", "rate", "view", "compare", "report")
 
@@ -144,61 +147,6 @@ def load_model(args: argparse.Namespace) -> Excavator:
     return load(args.urdf, parse_roles(args.roles))
 
 
-def check_out(out: str | Path, option: str = "--out") -> Path:
-    """Fail early, before any computation, when ``out`` cannot become an output folder: it is
-    a file, an ancestor is a file, or the nearest existing ancestor is not writable."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise CliError(f"{option} {out} exists and is not a directory")
-    probe = out
-    while not probe.exists() and probe != probe.parent:
-        probe = probe.parent
-    if not probe.is_dir():
-        raise CliError(f"{option} {out}: {probe} is not a directory")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise CliError(f"{option} {out}: {probe} is not writable")
-    return out
-
-
-@contextlib.contextmanager
-def output_dir(out: str | Path, owned: Sequence[str] = ()) -> Iterator[Path]:
-    """Yield a fresh temporary folder; on success move its contents into ``out``.
-
-    Nothing reaches ``out`` unless the whole block succeeds. Files already in ``out`` with the
-    same names are replaced; names in ``owned`` (what the command can write) that this run did
-    not write are removed, so no stale output of an earlier run is left beside the new one;
-    others are kept. Failing to write (permissions, a file in the way, a full disk) raises
-    :class:`CliError`.
-    """
-    out = check_out(out)
-    try:
-        parent = out.resolve().parent
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=parent))
-    except OSError as exc:
-        raise CliError(f"--out {out}: cannot write there: {exc.strerror or exc}") from None
-    try:
-        yield tmp
-        out.mkdir(exist_ok=True)
-        written = {item.name for item in tmp.iterdir()}
-        for item in tmp.iterdir():
-            _remove(out / item.name)
-            item.replace(out / item.name)
-        for name in set(owned) - written:
-            _remove(out / name)
-    except OSError as exc:
-        raise CliError(f"--out {out}: cannot write there: {exc.strerror or exc}") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _remove(path: Path) -> None:
-    if path.is_dir() and not path.is_symlink():
-        shutil.rmtree(path)
-    elif path.exists() or path.is_symlink():
-        path.unlink()
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every sub-command registered."""
     parser = _Parser(
@@ -251,13 +199,17 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(argv: Sequence[str] | None) -> int:
     try:
-        args = build_parser().parse_args(argv)
-        with warnings.catch_warnings():
-            warnings.simplefilter("default")
-            return int(args.func(args) or 0)
+        with outputs.signals_handled():
+            args = build_parser().parse_args(argv)
+            with warnings.catch_warnings(), outputs.command(args.command):
+                warnings.simplefilter("default")
+                return int(args.func(args) or 0)
     except ExcavatorPinError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except outputs.Terminated as exc:
+        print(f"error: terminated ({signal.Signals(exc.signum).name})", file=sys.stderr)
+        return 128 + exc.signum
