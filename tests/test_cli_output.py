@@ -1,6 +1,7 @@
 """Every command's ``--out`` (and view's ``--html``): an unusable place is one ``error:`` line,
 exit 2, no traceback, checked before any computation; a rerun into the same folder leaves no
-stale file of the earlier run beside the new ones."""
+stale file of the earlier run beside the new ones, and keeps the user's own files
+(tests/test_cli_commit.py: the commit, the lock, signals)."""
 
 from __future__ import annotations
 
@@ -75,6 +76,7 @@ def test_rerun_leaves_no_stale_outputs(tmp_path, capsys):
     assert main([*COMMANDS["sweep"], "--out", str(out)]) == 0
     assert (out / "workspace.npz").is_file() and (out / "stability_map.npz").is_file()
     (out / "notes.txt").write_text("mine")  # not the command's: kept
+    (out / "figures" / "mine.png").write_text("mine")  # even among its figures
     assert main([*COMMANDS["sweep"], "--no-poses", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["files"]["poses"] is None
@@ -82,7 +84,9 @@ def test_rerun_leaves_no_stale_outputs(tmp_path, capsys):
     assert not (out / "stability_map.npz").exists()
     assert not (out / "figures" / "stability_margin.png").exists()
     assert (out / "maps.npz").is_file() and (out / "notes.txt").read_text() == "mine"
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".sweep-")]
+    assert (out / "figures" / "mine.png").read_text() == "mine"
+    hidden = sorted(p.name for p in out.iterdir() if p.name.startswith("."))
+    assert hidden == [".excavator-pin-manifest.json"] and list(tmp_path.iterdir()) == [out]
 
 
 def test_nested_command_folders_survive_a_parent_run(tmp_path):

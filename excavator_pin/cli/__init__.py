@@ -21,7 +21,7 @@ from pathlib import Path
 from ..errors import ExcavatorPinError
 from ..model.excavator import DEFAULT_ROLES, Excavator
 from ..model.loader import load
-from . import outputs
+from . import outputs, signals
 from .outputs import check_out, output_dir
 
 __all__ = ["CliError", "build_parser", "check_out", "main", "output_dir"]
@@ -199,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(argv: Sequence[str] | None) -> int:
     try:
-        with outputs.signals_handled():
+        with signals.handled():
             args = build_parser().parse_args(argv)
             with warnings.catch_warnings(), outputs.command(args.command):
                 warnings.simplefilter("default")
@@ -210,6 +210,6 @@ def _main(argv: Sequence[str] | None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
-    except outputs.Terminated as exc:
+    except signals.Terminated as exc:
         print(f"error: terminated ({signal.Signals(exc.signum).name})", file=sys.stderr)
         return 128 + exc.signum

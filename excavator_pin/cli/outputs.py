@@ -15,9 +15,8 @@ Four hidden names in ``--out`` (docs/guide/limits_outputs.md):
 The commit is a sequence of single renames (each atomic on POSIX): the journal into place, each
 old file into the backup folder, each new file from the stage into ``--out``, the journal into
 the backup folder (the commit's end); :data:`fault_hook` runs before each of them (the tests kill
-the process there, ``EXCAVATOR_PIN_FAULT_AT_RENAME``). SIGTERM, SIGINT and SIGHUP are deferred
-while the renames run and otherwise unwind the run (:func:`signals_handled`), so its staged
-files are removed and the command exits with 128 + the signal number.
+the process there, ``EXCAVATOR_PIN_FAULT_AT_RENAME``). SIGTERM, SIGINT and SIGHUP wait while the
+renames run (:func:`.signals.deferred`) and otherwise unwind the run, removing what it staged.
 """
 
 from __future__ import annotations
@@ -28,12 +27,12 @@ import os
 import shutil
 import signal
 import tempfile
-import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from ..errors import ExcavatorPinError
+from . import signals
 
 try:
     import fcntl
@@ -45,12 +44,10 @@ __all__ = [
     "LOCK",
     "MANIFEST",
     "OutputError",
-    "Terminated",
     "check_out",
     "output_dir",
     "recover",
     "release_all",
-    "signals_handled",
 ]
 
 PREFIX = ".excavator-pin-"
@@ -63,14 +60,6 @@ FAULT_ENV = "EXCAVATOR_PIN_FAULT_AT_RENAME"
 
 class OutputError(ExcavatorPinError):
     """An output folder cannot be used: not a folder, not writable, or in use by another run."""
-
-
-class Terminated(BaseException):  # noqa: N818 (like KeyboardInterrupt, not an error class)
-    """SIGTERM or SIGHUP arrived: unwinds the run like KeyboardInterrupt does for SIGINT."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
 
 
 # -- fault injection --------------------------------------------------------------------------
@@ -104,56 +93,6 @@ def _rename(src: Path, dst: Path) -> None:
     _renames += 1
     fault_hook(_renames, src, dst)
     os.rename(src, dst)
-
-
-# -- signals ----------------------------------------------------------------------------------
-
-_deferred: list[int] | None = None
-HANDLED = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGINT", "SIGHUP") if hasattr(signal, n))
-
-
-def _raise_for(signum: int) -> None:
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    raise Terminated(signum)
-
-
-def _on_signal(signum, _frame) -> None:
-    if _deferred is not None:
-        _deferred.append(signum)
-    else:
-        _raise_for(signum)
-
-
-@contextlib.contextmanager
-def signals_handled() -> Iterator[None]:
-    """SIGTERM, SIGHUP raise :class:`Terminated` and SIGINT KeyboardInterrupt (both unwind
-    the run, so ``finally`` blocks remove what it staged), except during a commit's renames,
-    which end first. Installed by the command line's main (in the main thread only)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {s: signal.signal(s, _on_signal) for s in HANDLED}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-
-
-@contextlib.contextmanager
-def _signals_deferred() -> Iterator[None]:
-    global _deferred
-    if _deferred is not None:
-        yield
-        return
-    _deferred = []
-    try:
-        yield
-    finally:
-        pending, _deferred = _deferred, None
-        if pending:
-            _raise_for(pending[0])
 
 
 # -- the lock ---------------------------------------------------------------------------------
@@ -303,8 +242,9 @@ def output_dir(out: str | Path, owned: Sequence[str] = ()) -> Iterator[Path]:
             _commit(key, stage, owned)
         except OSError as exc:
             raise _cannot("--out", out, exc) from None
-        finally:
-            shutil.rmtree(stage, ignore_errors=True)
+        finally:  # unless a commit failed to roll back: the next run needs the stage then
+            if not (key / JOURNAL).exists():
+                shutil.rmtree(stage, ignore_errors=True)
     finally:
         if ours:
             _release(key, _claims[key])
@@ -373,8 +313,13 @@ def _commit(out: Path, stage: Path, owned: Sequence[str]) -> None:
         json.dump(journal, fh)
         fh.flush()
         os.fsync(fh.fileno())
-    with _signals_deferred():
-        _rename(part, out / JOURNAL)
+    with signals.deferred():
+        try:
+            _rename(part, out / JOURNAL)
+        except BaseException:
+            part.unlink(missing_ok=True)
+            shutil.rmtree(backup, ignore_errors=True)
+            raise
         try:
             for f in old:
                 _rename(out / f, backup / f)
@@ -382,16 +327,17 @@ def _commit(out: Path, stage: Path, owned: Sequence[str]) -> None:
                 (out / d).mkdir()
             for f in new:
                 _rename(stage / f, out / f)
+            _rename(out / JOURNAL, backup / JOURNAL)  # the commit's end
         except BaseException:
             _roll_back(out, journal)
+            shutil.rmtree(backup, ignore_errors=True)
             raise
-        _rename(out / JOURNAL, backup / JOURNAL)  # the commit's end
-    shutil.rmtree(backup, ignore_errors=True)
-    kept = {p.as_posix() for f in new for p in PurePosixPath(f).parents}
-    for d in sorted({p for f in old for p in PurePosixPath(f).parents[:-1]}, key=str)[::-1]:
-        if d.as_posix() not in kept:  # a folder the previous run's files left empty
-            with contextlib.suppress(OSError):
-                (out / d).rmdir()
+        shutil.rmtree(backup, ignore_errors=True)
+        kept = {p.as_posix() for f in new for p in PurePosixPath(f).parents}
+        for d in sorted({p for f in old for p in PurePosixPath(f).parents[:-1]}, key=str)[::-1]:
+            if d.as_posix() not in kept:  # a folder the previous run's files left empty
+                with contextlib.suppress(OSError):
+                    (out / d).rmdir()
 
 
 def _roll_back(out: Path, journal: dict) -> None:
@@ -426,8 +372,8 @@ def recover(out: Path) -> None:
         ):
             raise OSError(f"{journal_path} names files outside the folder; remove it to go on")
         stage = out / journal["stage"]
-        if any((stage / f).exists() for f in journal["new"]):
-            with _signals_deferred():
+        if not stage.is_dir() or any((stage / f).exists() for f in journal["new"]):
+            with signals.deferred():
                 _roll_back(out, journal)
         else:  # every new file is in: the commit only missed its end
             backup = out / journal["backup"]

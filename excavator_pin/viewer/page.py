@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import base64
 import contextlib
+import glob
 import html
+import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -86,15 +88,36 @@ def write_page(page: str, path: str | Path, what: str = "the scene") -> Path:
             f"cannot write {what} to {path}: it is a directory; give a "
             f"file name such as {path / 'cycle.html'}"
         )
-    tmp = path.with_name(f".{path.name}.part")
+    _remove_stale_parts(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")  # one per run: no two mix
     try:
         tmp.write_text(page, encoding="utf-8")
         tmp.replace(path)
     except OSError as exc:
+        raise ViewerError(f"cannot write {what} to {path}: {exc.strerror or exc}") from None
+    finally:  # also on SIGTERM or Ctrl-C (which unwind the run)
         with contextlib.suppress(OSError):  # e.g. NotADirectoryError under a file
             tmp.unlink(missing_ok=True)
-        raise ViewerError(f"cannot write {what} to {path}: {exc.strerror or exc}") from None
     return path
+
+
+def _remove_stale_parts(path: Path) -> None:
+    """Remove the partial pages of ``path`` that runs killed by SIGKILL left behind."""
+    with contextlib.suppress(OSError):
+        for part in path.parent.glob(f".{glob.escape(path.name)}.*.part"):
+            pid = part.name[len(path.name) + 2 : -len(".part")]
+            if pid.isdigit() and not _alive(int(pid)):
+                part.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True
+    return True
 
 
 def iframe(page: str, height: int, *, title: str = "3-D scene") -> str:

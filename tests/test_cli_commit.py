@@ -1,0 +1,296 @@
+"""An output folder holds one complete run, and only the tool's files are its business
+(excavator_pin.cli.outputs): killed at every rename of the commit, failing at every rename,
+a second run at the same time, SIGTERM and SIGINT mid-run, a user's files in --out/figures/."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import DEFAULT_URDF, REPO
+
+from excavator_pin import __version__
+from excavator_pin.cli import main, outputs
+from excavator_pin.cli.outputs import FAULT_ENV, JOURNAL, LOCK, MANIFEST, PREFIX, output_dir
+
+OLD = ["sweep", str(DEFAULT_URDF), "--resolution", "5"]  # poses and the stability map too
+NEW = ["sweep", str(DEFAULT_URDF), "--resolution", "4", "--no-poses"]
+USER = {"notes.txt": b"mine", "figures/mine.png": b"not the tool's"}
+
+
+def _state(folder: Path) -> dict:
+    """Every file below ``folder`` → its content (an .npz as its arrays: a zip holds times)."""
+    state = {}
+    for p in sorted(folder.rglob("*")):
+        if p.is_dir():
+            continue
+        rel = p.relative_to(folder).as_posix()
+        if p.suffix == ".npz":
+            with np.load(p) as z:
+                state[rel] = {k: z[k].tobytes() for k in z.files}
+        else:
+            state[rel] = p.read_bytes()
+    return state
+
+
+def _user_files(folder: Path) -> None:
+    for rel, data in USER.items():
+        (folder / rel).parent.mkdir(parents=True, exist_ok=True)
+        (folder / rel).write_bytes(data)
+
+
+def _temporary(folder: Path) -> list[str]:
+    return sorted(
+        p.name for p in folder.iterdir() if p.name.startswith(PREFIX) and p.name != MANIFEST
+    )
+
+
+def _run(args: list[str], env: dict | None = None, **kw) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "excavator_pin", *args],
+        env={**os.environ, "PYTHONPATH": str(REPO), **(env or {})},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kw,
+    )
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """The old run (with the user's files) and what the new run writes, each a folder."""
+    root = tmp_path_factory.mktemp("runs")
+    assert main([*OLD, "--out", str(root / "old")]) == 0
+    _user_files(root / "old")
+    assert main([*NEW, "--out", str(root / "new")]) == 0
+    _user_files(root / "new")
+    old, new = _state(root / "old"), _state(root / "new")
+    assert set(old) - set(USER) and set(new) - set(USER)
+    assert all(old[f] != new[f] for f in set(old) & set(new) - set(USER) - {MANIFEST})
+    return root, old, new
+
+
+def test_manifest_lists_what_the_run_wrote(runs):
+    root, old, _ = runs
+    manifest = json.loads((root / "old" / MANIFEST).read_bytes())
+    assert manifest["command"] == "sweep" and manifest["version"] == __version__
+    assert set(manifest["files"]) == set(old) - set(USER) - {MANIFEST}
+    assert _temporary(root / "old") == []
+
+
+def test_killed_at_every_rename_leaves_the_old_run_or_the_new_one(runs, tmp_path):
+    """SIGKILL before each rename of the commit (k = 1 … n), then the next run: --out holds
+    exactly the old run or exactly the new one, with the user's files, and nothing temporary."""
+    root, old, new = runs
+    n = 1 + len(set(old) - set(USER)) + len(set(new) - set(USER)) + 1  # journal … its end
+
+    def killed_at(k: int) -> tuple[int, Path]:
+        out = tmp_path / f"k{k}"
+        shutil.copytree(root / "old", out)
+        proc = _run([*NEW, "--out", str(out)], env={FAULT_ENV: f"{k}:kill"})
+        proc.communicate(timeout=600)
+        return proc.returncode, out
+
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(killed_at, range(1, n + 2)))
+    seen = []
+    for k, (code, out) in enumerate(results, start=1):
+        if k == n + 1:  # past the last rename: no fault, the run completes
+            assert code == 0 and _state(out) == new and _temporary(out) == []
+            continue
+        assert code == -signal.SIGKILL, (k, code)
+        assert (out / JOURNAL).exists() == (k > 1), k  # the journal is the first rename
+        # the next run recovers at its start (this one then stops at its bad argument)
+        assert main([*NEW[:2], "--resolution", "0", "--out", str(out)]) == 2
+        state = _state(out)
+        assert state in (old, new), (k, sorted(state))
+        assert _temporary(out) == [], k
+        seen.append("old" if state == old else "new")
+        if k in (1, 2, n // 2, n):  # and a run after it goes as usual
+            assert main([*NEW, "--out", str(out)]) == 0
+            assert _state(out) == new and _temporary(out) == []
+    # rolled back until every new file was in, forward only when the commit missed its end
+    assert seen == ["old"] * (n - 1) + ["new"], seen
+
+
+def _fake_run(out: Path, files: dict[str, bytes], owned=()) -> None:
+    with output_dir(out, owned) as tmp:
+        for rel, data in files.items():
+            (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
+            (tmp / rel).write_bytes(data)
+
+
+OLD_FILES = {"a.csv": b"old a", "figures/x.png": b"old x", "figures/y.png": b"old y"}
+NEW_FILES = {"a.csv": b"new a", "figures/x.png": b"new x", "b/c.json": b"new c"}
+
+
+@pytest.fixture
+def old_out(tmp_path):
+    out = tmp_path / "out"
+    _fake_run(out, OLD_FILES)
+    _user_files(out)
+    return out, _state(out)
+
+
+@pytest.fixture
+def fault(monkeypatch):
+    """``fault({k: exc})``: raise ``exc`` before the k-th rename from now."""
+
+    def set_faults(faults):
+        start = outputs._renames
+
+        def hook(n, src, dst):
+            if n - start in faults:
+                raise faults[n - start]
+
+        monkeypatch.setattr(outputs, "fault_hook", hook)
+
+    return set_faults
+
+
+def test_a_failure_at_any_rename_rolls_back_at_once(old_out, fault):
+    out, before = old_out
+    n = 1 + (len(OLD_FILES) + 1) + (len(NEW_FILES) + 1) + 1
+    for k in range(1, n + 1):
+        fault({k: OSError(28, "No space left on device")})
+        with pytest.raises(outputs.OutputError, match="No space left on device"):
+            _fake_run(out, NEW_FILES)
+        assert _state(out) == before and _temporary(out) == [], k
+        assert not outputs._claims
+
+
+def test_a_failure_while_rolling_back_is_recovered_by_the_next_run(old_out, fault):
+    out, before = old_out
+    shutil.copytree(out, out.with_name("clean"))
+    _fake_run(out.with_name("clean"), NEW_FILES)
+    after = _state(out.with_name("clean"))
+    n = 1 + (len(OLD_FILES) + 1) + (len(NEW_FILES) + 1) + 1
+    for k in range(2, n + 1):  # fails at rename k of the commit, then at its rollback's first
+        fault({k: OSError(5, "I/O error"), k + 1: OSError(5, "I/O error")})
+        with pytest.raises(outputs.OutputError):
+            _fake_run(out, NEW_FILES)
+        assert (out / JOURNAL).exists(), k
+        fault({})
+        outputs.check_out(out)
+        outputs.release_all()
+        # rolled back; forward when the commit had every new file in (failed at its end)
+        assert _state(out) == (before if k < n else after) and _temporary(out) == [], k
+
+
+def test_the_tool_deletes_only_its_own_files(old_out):
+    out, _ = old_out
+    _fake_run(out, NEW_FILES)
+    state = _state(out)
+    assert {k: state[k] for k in USER} == USER  # the user's, even in figures/
+    assert not (out / "figures" / "y.png").exists()  # the old run's, not written again
+    assert json.loads(state[MANIFEST])["files"] == sorted(NEW_FILES)
+    _fake_run(out, {"only.txt": b"1"})
+    assert sorted(_state(out)) == sorted([MANIFEST, "only.txt", *USER])
+    assert not (out / "b").exists()  # the folder the tool made for b/c.json
+
+
+def test_a_hostile_manifest_cannot_make_it_delete_outside(tmp_path):
+    out, victim = tmp_path / "out", tmp_path / "victim.txt"
+    out.mkdir()
+    victim.write_text("keep")
+    (out / MANIFEST).write_text(json.dumps({"files": ["../victim.txt", str(victim), ".."]}))
+    _fake_run(out, {"a.txt": b"a"})
+    assert victim.read_text() == "keep" and (out / "a.txt").read_bytes() == b"a"
+
+
+def test_a_folder_without_manifest_counts_the_owned_names_as_the_tools(tmp_path):
+    out = tmp_path / "out"
+    (out / "figures").mkdir(parents=True)
+    for name in ("workspace.npz", "summary.json", "figures/old.png"):
+        (out / name).write_text("earlier version")
+    _fake_run(out, {"summary.json": b"{}"}, owned=("workspace.npz", "summary.json", "figures"))
+    assert not (out / "workspace.npz").exists()
+    assert (out / "figures" / "old.png").exists()  # inside a folder: cannot tell, kept
+
+
+def test_a_second_run_is_refused_naming_the_first(old_out, capsys):
+    out, before = old_out
+    fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT)  # another run holds the folder
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        os.write(fd, b"4242\n")
+        assert main([*NEW, "--out", str(out)]) == 2
+        cap = capsys.readouterr()
+        assert cap.out == "" and "Traceback" not in cap.err
+        (line,) = cap.err.strip().splitlines()
+        assert line.startswith("error: --out ") and "another excavator-pin run (pid 4242)" in line
+        assert _state(out) == {**before, LOCK: b"4242\n"}
+    finally:
+        os.close(fd)
+    os.unlink(out / LOCK)
+    _fake_run(out, NEW_FILES)  # free again
+    assert not (out / LOCK).exists()
+
+
+def test_a_failed_run_leaves_no_folder_it_made(tmp_path, capsys):
+    out = tmp_path / "a" / "b"
+    assert main([*NEW[:2], "--resolution", "0", "--out", str(out)]) == 2
+    assert list(tmp_path.iterdir()) == []
+
+
+def _wait_for_stage(out: Path, proc: subprocess.Popen) -> None:
+    while not (out.is_dir() and any(p.name.startswith(f"{PREFIX}new-") for p in out.iterdir())):
+        assert proc.poll() is None, proc.communicate()[1]
+        time.sleep(0.01)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_mid_run_leaves_the_old_run_and_nothing_temporary(signum, code, runs, tmp_path):
+    root, old, new = runs
+    out = tmp_path / "out"
+    shutil.copytree(root / "old", out)
+    proc = _run([*NEW, "--out", str(out)])
+    _wait_for_stage(out, proc)  # computed, writing its files into the stage
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=600)
+    assert proc.returncode == code, err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("error: "), err
+    # the old run, or the new one when the signal came during the commit (which ends first)
+    assert _state(out) in (old, new) and _temporary(out) == []
+
+
+def test_a_first_run_stopped_by_sigterm_leaves_nothing(tmp_path):
+    out = tmp_path / "new" / "out"
+    proc = _run([*NEW, "--out", str(out)])
+    _wait_for_stage(out, proc)
+    proc.send_signal(signal.SIGTERM)
+    proc.communicate(timeout=600)
+    assert proc.returncode == 143
+    assert list(tmp_path.iterdir()) == [] or _temporary(out) == []  # (or came in the commit)
+
+
+def test_sigterm_during_the_commit_waits_for_its_end(runs, tmp_path):
+    root, _, new = runs
+    out = tmp_path / "out"
+    shutil.copytree(root / "old", out)
+    proc = _run([*NEW, "--out", str(out)], env={FAULT_ENV: "4:term"})
+    _, err = proc.communicate(timeout=600)
+    assert proc.returncode == 143 and "terminated (SIGTERM)" in err
+    assert _state(out) == new and _temporary(out) == []
+
+
+def test_view_html_removes_partial_pages_of_killed_runs(tmp_path):
+    from excavator_pin.viewer.page import write_page
+
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    stale = tmp_path / f".cycle.html.{int(dead.stdout)}.part"
+    stale.write_text("half a page")
+    write_page("<html></html>", tmp_path / "cycle.html")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cycle.html"]
