@@ -75,7 +75,11 @@ def _scene(page: str) -> str:
 
 
 def test_writes_one_file(report, capsys):
-    assert sorted(p.name for p in report.iterdir()) == ["report.html"]
+    # and the hidden list of the files the run wrote (cli.outputs)
+    assert sorted(p.name for p in report.iterdir()) == [
+        ".excavator-pin-manifest.json",
+        "report.html",
+    ]
 
 
 def test_page_is_self_contained(page):
