@@ -11,7 +11,7 @@ import urllib.request
 
 import numpy as np
 import pytest
-from test_viewer import alive, commands, servers_of, tracks
+from test_viewer import alive, commands, listening, servers_of, tracks
 
 from excavator_pin.cycle.task_file import default_task_path
 
@@ -80,6 +80,7 @@ def test_live_viewer_serves_and_stops_cleanly(short_task, sig):
     try:
         servers = servers_of(proc.pid)
         assert len(servers) == 1
+        sockets = listening(servers[0])
         page = urllib.request.urlopen(url, timeout=30).read().decode()
         assert "main.min.js" in page  # meshcat's page is served
         proc.send_signal(sig)
@@ -89,6 +90,8 @@ def test_live_viewer_serves_and_stops_cleanly(short_task, sig):
             proc.kill()
             proc.wait()
     assert proc.returncode == 0, err
+    assert url.startswith("http://127.0.0.1:")
+    assert {ip for ip, _ in sockets} == {"127.0.0.1"}  # nothing open to the network
     assert "Traceback" not in err and "viewer stopped" in err
     assert not any(alive(pid) for pid in servers)
 
@@ -101,6 +104,7 @@ def test_live_viewer_serves_and_stops_cleanly(short_task, sig):
         (["--html", "/nonexistent/dir/cycle.html"], "cannot write"),
         (["/nonexistent/model.urdf", "--html", "x.html"], "URDF file not found"),
         (["--colour-by", "torque"], "colour-by"),
+        (["--host", "192.0.2.1"], "--host: cannot listen on host '192.0.2.1'"),
     ],
 )
 def test_bad_input_one_error_line_exit_2(args, match, short_task, tmp_path):

@@ -14,10 +14,12 @@ import subprocess
 import sys
 import textwrap
 import time
+import urllib.request
 from types import SimpleNamespace
 
 import numpy as np
 import pinocchio as pin
+import psutil
 import pytest
 import umsgpack
 
@@ -105,6 +107,36 @@ def test_server_lives_with_the_viewer_and_ends_with_it(exc):
         assert not viewer.closed
     assert viewer.closed and not alive(pid)
     viewer.close()  # idempotent
+
+
+def listening(pid: int) -> set[tuple[str, int]]:
+    """(address, port) of every socket the process ``pid`` listens on."""
+    conns = psutil.Process(pid).net_connections(kind="inet")
+    return {(c.laddr.ip, c.laddr.port) for c in conns if c.status == psutil.CONN_LISTEN}
+
+
+def test_server_listens_on_the_loopback_only(exc):
+    with Viewer(exc) as viewer:
+        sockets = listening(viewer._server.proc.pid)
+        port = int(re.search(r":(\d+)/", viewer.url).group(1))
+        assert port in {p for _, p in sockets}  # the page, and the zmq socket
+        assert len(sockets) == 2 and {ip for ip, _ in sockets} == {"127.0.0.1"}
+
+
+def test_server_listens_on_the_host_asked_for(exc):
+    with Viewer(exc, host="::1") as viewer:
+        assert re.fullmatch(r"http://\[::1\]:\d+/static/", viewer.url)
+        sockets = listening(viewer._server.proc.pid)
+        port = int(re.search(r":(\d+)/", viewer.url).group(1))
+        assert ("::1", port) in sockets  # the page on the address asked for
+        assert {ip for ip, p in sockets if p != port} == {"127.0.0.1"}  # zmq: loopback always
+        assert "main.min.js" in urllib.request.urlopen(viewer.url, timeout=30).read().decode()
+
+
+@pytest.mark.parametrize("host", ["192.0.2.1", "no such host.invalid", 7000])
+def test_host_it_cannot_listen_on_is_a_viewer_error(host):
+    with pytest.raises(ViewerError, match="host"):
+        Viewer(excavator_pin.load(), host=host)
 
 
 def test_server_ends_when_the_block_raises(exc):

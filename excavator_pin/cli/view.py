@@ -42,6 +42,13 @@ def register(sub) -> None:
         choices=COLOUR_BY,
         help="colour each segment by its joint's |value| / peak",
     )
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        metavar="ADDRESS",
+        help="address the live page listens on; the default is the loopback only (this "
+        "machine); 0.0.0.0 opens it to every network this machine is on",
+    )
     p.set_defaults(func=run)
 
 
@@ -69,7 +76,13 @@ def run(args) -> int:
                 f"not an existing directory"
             )
     from ..viewer import Viewer
+    from ..viewer.server import check_host
 
+    if args.html is None:
+        try:
+            check_host(args.host)
+        except ViewerError as exc:
+            raise CliError(f"--host: {exc}") from None
     exc = load_model(args)
     if args.html is not None:
         with Viewer(exc) as viewer:
@@ -81,9 +94,11 @@ def run(args) -> int:
     stop = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
-        with Viewer(exc) as viewer:
+        with Viewer(exc, host=args.host) as viewer:
             _animated(viewer, exc, args)
             print(f"meshcat viewer: {viewer.url}", flush=True)
+            if args.host != "127.0.0.1":
+                print(f"listening on {args.host}: open to other machines", flush=True)
             print("press Ctrl-C to stop", flush=True)
             try:
                 while not stop.wait(0.5):

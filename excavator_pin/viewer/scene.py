@@ -54,7 +54,7 @@ from ..model.working_range import Envelope
 from . import overlays
 from .overlays import OVERLAY, TIP_PATH_COLOUR
 from .page import iframe, in_order, write_page
-from .server import Server, Window, clients
+from .server import LOOPBACK, Server, Window, clients
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..cycle.results import CycleResult
@@ -74,15 +74,19 @@ class Viewer:
 
     Use it as a context manager (or call :meth:`close`): the server process ends when the block
     ends, also on errors; any left running end when Python exits. ``timeout`` [s] bounds every
-    request to the server. The page is at :attr:`url`; the camera looks at the machine from its
-    right side (world −y), x to the right and z up, framing the whole machine.
+    request to the server. The page is at :attr:`url`, served on ``host`` only: the loopback
+    (127.0.0.1) unless another address is given, e.g. ``"0.0.0.0"`` for every interface. The
+    camera looks at the machine from its right side (world −y), x to the right and z up,
+    framing the whole machine.
     """
 
-    def __init__(self, excavator: Excavator, *, timeout: float = 20.0) -> None:
+    def __init__(
+        self, excavator: Excavator, *, timeout: float = 20.0, host: str = LOOPBACK
+    ) -> None:
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
             raise ViewerError(f"timeout must be a positive number of seconds, got {timeout!r}")
         self.excavator = excavator
-        self._server = Server(timeout)
+        self._server = Server(timeout, host)
         try:
             self._window = Window(self._server.zmq_url, self._server.web_url, timeout)
             self._vis = meshcat.Visualizer(window=self._window)

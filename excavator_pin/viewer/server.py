@@ -15,6 +15,7 @@ import collections
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -29,35 +30,85 @@ from meshcat.visualizer import ViewerWindow
 
 from ..errors import ViewerError
 
-__all__ = ["Server", "Window", "clients", "stop_all_servers"]
+__all__ = ["LOOPBACK", "Server", "Window", "check_host", "clients", "stop_all_servers"]
 
-# The server runs meshcat's own zmqserver, plus a thread that ends it when its parent dies,
-# so even a killed Python (SIGKILL, a crashed kernel) leaves no server behind.
+# The server runs meshcat's own zmq-to-websocket bridge, plus a thread that ends it when its
+# parent dies, so even a killed Python (SIGKILL, a crashed kernel) leaves no server behind.
+# meshcat-server's own main() binds its zmq socket to 127.0.0.1 but its web server to every
+# interface (tornado's listen() without an address); this one binds the zmq socket to the
+# loopback always (only this Python talks to it) and the web server to ``host`` only.
 _SERVER_CODE = r"""
-import os, runpy, sys, threading, time
-parent = int(sys.argv[1])
+import os, sys, threading, time, warnings
+host, url_host, parent = sys.argv[1], sys.argv[2], int(sys.argv[3])
 def _watch():
     while os.getppid() == parent:
         time.sleep(0.5)
     os._exit(0)
 threading.Thread(target=_watch, daemon=True).start()
-sys.argv = ["meshcat-server"]
-runpy.run_module("meshcat.servers.zmqserver", run_name="__main__", alter_sys=True)
+warnings.simplefilter("ignore", DeprecationWarning)
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+class Bridge(ZMQWebSocketBridge):
+    def make_app(self):
+        app = super().make_app()
+        listen = app.listen
+        app.listen = lambda port, **kw: listen(port, address=host, **kw)
+        return app
+bridge = Bridge(host="127.0.0.1")
+print("zmq_url=" + bridge.zmq_url, flush=True)
+print("web_url=http://%s:%d/static/" % (url_host, bridge.fileserver_port), flush=True)
+try:
+    bridge.run()
+except KeyboardInterrupt:
+    pass
 """
+
+#: the address the live page listens on unless the caller asks for another
+LOOPBACK = "127.0.0.1"
+_WILDCARDS = {"0.0.0.0": "127.0.0.1", "::": "[::1]", "": "127.0.0.1"}
+
+
+def url_host(host: str) -> str:
+    """How ``host`` appears in the page's URL: IPv6 in brackets, a wildcard (every interface)
+    as the loopback, which reaches it from this machine."""
+    if host in _WILDCARDS:
+        return _WILDCARDS[host]
+    return f"[{host}]" if ":" in host else host
+
+
+def check_host(host: str) -> None:
+    """Raise :class:`ViewerError` unless this machine can listen on ``host`` (an address or a
+    name of one of its interfaces)."""
+    if not isinstance(host, str):
+        raise ViewerError(f"host must be an address such as {LOOPBACK!r}, got {host!r}")
+    try:
+        family, kind, proto, _, addr = socket.getaddrinfo(
+            host or None, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE
+        )[0]
+        with socket.socket(family, kind, proto) as probe:
+            probe.bind(addr)
+    except (OSError, UnicodeError) as exc:
+        raise ViewerError(
+            f"cannot listen on host {host!r}: {exc}; give an address of this machine "
+            f"such as {LOOPBACK!r} (the default) or '0.0.0.0' for every interface"
+        ) from None
+
 
 _LIVE: set[Server] = set()  # servers still running, for the atexit sweep
 
 
 class Server:
-    """One meshcat-server subprocess: started with a timeout, ended for sure."""
+    """One meshcat server subprocess: started with a timeout, ended for sure. Its web server
+    listens on ``host`` only (the loopback unless asked otherwise), its zmq socket on the
+    loopback."""
 
-    def __init__(self, timeout: float) -> None:
+    def __init__(self, timeout: float, host: str = LOOPBACK) -> None:
+        check_host(host)
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(
             p for p in (str(Path(meshcat.__file__).parents[1]), env.get("PYTHONPATH")) if p
         )
         self.proc = subprocess.Popen(
-            [sys.executable, "-u", "-c", _SERVER_CODE, str(os.getpid())],
+            [sys.executable, "-u", "-c", _SERVER_CODE, host, url_host(host), str(os.getpid())],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
