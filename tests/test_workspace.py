@@ -248,10 +248,15 @@ def test_grid_from_budget_fills_the_budget_with_one_step(exc, budget, swing):
         (dict(chunk_size=0), "chunk_size"),
         (dict(tip_load="bucket"), "tip_load"),
         (
-            dict(resolution=5000),
-            r"keeping the per-pose arrays of 125,000,000,000 poses needs .* "
-            r"keep_poses=False",
+            dict(resolution=2000),
+            r"a sweep of 8,000,000,000 poses, [\d,]+ map cells, the per-pose arrays kept "
+            r"needs about [\d,.]+ GB, more than the memory budget .* keep_poses=False",
         ),
+        (dict(resolution=5000), r"gives 1\.25e\+11 poses .* more than the 1e\+10"),
+        (dict(resolution=(3, 10**7, 1)), r"10,000,000 values to one joint"),
+        (dict(poses=10**11), r"poses = 1e\+11 is more than the 1e\+10"),
+        (dict(swing=np.zeros(5000)), r"5,000 swing angles: .* at most 3,600"),
+        (dict(cell=1e-6, keep_poses=False), r"map cells .* larger cell"),
     ],
 )
 def test_bad_grids_raise_clear_grid_errors(exc, kwargs, match):

@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..drives.stability_map import DEFAULT_MAP_CELL, SIDECAR, add_sweep_stability
+from ..workspace.grid import MAX_SWING_ANGLES
 from ..workspace.loads import DIGGING_JOINTS, DiggingForce, WorldWrench
 from ..workspace.sweep import DEFAULT_CELL, DEFAULT_RESOLUTION, sweep
 from . import (
@@ -106,8 +107,8 @@ def parse_swing(text: str) -> list[float]:
             raise CliError(f"--swing: {text!r} is not START:STOP:COUNT")
         start, stop = (_number(x, "--swing") for x in parts[:2])
         count = _whole(parts[2], "--swing COUNT")
-        if count < 1:
-            raise CliError(f"--swing: COUNT must be >= 1, got {count}")
+        if not 1 <= count <= MAX_SWING_ANGLES:
+            raise CliError(f"--swing: COUNT must be from 1 to {MAX_SWING_ANGLES:,}, got {count}")
         return np.linspace(start, stop, count).tolist()
     items = [x for x in text.split(",") if x.strip()]
     if not items:

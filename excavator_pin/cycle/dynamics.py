@@ -25,7 +25,7 @@ from .joint_trajectory import Trajectory, trajectory
 from .newton_euler import chain_motion, lumped_bodies, newton_euler
 from .results import CycleResult, CycleSummary
 from .soil import Resistance, bucket_width, resistance
-from .task import Task
+from .task import Task, check_cycle_memory
 from .task_file import load_task
 
 __all__ = ["simulate", "simulate_trajectory"]
@@ -125,6 +125,7 @@ def simulate(excavator: Excavator, task: Task | str | Path | None = None) -> Cyc
         task = load_task(task)
     elif not isinstance(task, Task):
         raise TaskError(f"task must be a Task, a TOML file path or None, got {type(task).__name__}")
+    check_cycle_memory(task)
     traj = trajectory(excavator, task)
     return simulate_trajectory(excavator, traj)
 

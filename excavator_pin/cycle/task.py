@@ -34,6 +34,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
+from .._budget import check_memory
 from ..errors import TaskError
 from ..model.excavator import JOINT_ROLES
 from .profiles import PROFILES
@@ -41,19 +42,26 @@ from .soil import Soil
 
 __all__ = [
     "DIGGING_KINEMATICS",
+    "BYTES_PER_SAMPLE",
     "MAX_SAMPLES",
     "OPERATIONS",
     "Dig",
     "Phase",
     "Task",
     "Unload",
+    "check_cycle_memory",
 ]
 
 OPERATIONS = ("digging", "transfer", "discharge", "return")
 DIGGING_KINEMATICS = ("bucket", "arm_and_bucket")
-#: Most samples a cycle may have (cycle time × rate): a simulation holds about 1.5 kB per
-#: sample in memory, so this is some 3 GB; the paper's cycles need 10⁴–10⁵.
+#: Most samples a cycle may have (cycle time × rate); the paper's cycles need 10⁴–10⁵. A cycle
+#: this long needs some 7 GB (:data:`BYTES_PER_SAMPLE`): :func:`~.dynamics.simulate` refuses a
+#: cycle that does not fit the memory budget (:mod:`excavator_pin._budget`) before it starts.
 MAX_SAMPLES = 2_000_000
+#: Memory a simulation needs per sample [bytes], trajectory, dynamics, drives, cycle.csv and
+#: figures together: ``excavator-pin simulate``'s peak grows by 2.3 kB per sample resident and
+#: about 3.4 kB of address space (960 k samples: 3.3 GB), rounded up.
+BYTES_PER_SAMPLE = 3500
 
 
 def check_number(value, key: str, *, positive=False, nonneg=False, unit: str = "") -> float:
@@ -153,6 +161,17 @@ class Task:
             for op, segs in self.phases.items()
         }
         return self.replace(profile=profile, phases=phases)
+
+
+def check_cycle_memory(task: Task) -> None:
+    """Raise :class:`TaskError` when the task's cycle needs more memory than the budget."""
+    n = int(task.cycle_seconds * task.rate) + 1
+    check_memory(
+        n * BYTES_PER_SAMPLE,
+        f"a cycle of {n:,} samples ({task.cycle_seconds:g} s at time.rate_hz = {task.rate:g})",
+        TaskError,
+        "lower time.rate_hz (or the cycle time)",
+    )
 
 
 def _validate(task: Task) -> None:

@@ -7,22 +7,17 @@ unknown, missing or ill-typed key is a :class:`~excavator_pin.errors.TaskError` 
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
+from .._toml import load_toml
 from ..errors import SoilError, TaskError
 from ..model.excavator import JOINT_ROLES
 from .profiles import PROFILES
 from .soil import Soil
 from .task import DIGGING_KINEMATICS, OPERATIONS, Dig, Phase, Task, Unload
 from .task import check_number as _number
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 __all__ = ["default_task_path", "load_task", "parse_task"]
 
@@ -185,8 +180,5 @@ def load_task(path: str | Path | None = None) -> Task:
         raise TaskError(f"task file not found: {path} is a directory; give the .toml file")
     if not path.is_file():
         raise TaskError(f"task file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise TaskError(f"{path}: not valid TOML: {exc}") from None
+    data = load_toml(path, TaskError, "task file")
     return parse_task(data, str(path))

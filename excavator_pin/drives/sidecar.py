@@ -21,20 +21,25 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._toml import load_toml
 from ..errors import HydraulicsError
 from ..model.excavator import JOINT_ROLES, Excavator
 from .hydraulics import CYLINDER_ROLES, Cylinder, Hydraulics, Pump, SwingDrive
 from .linkage import CylinderGeometry, DirectCylinder, FourBarCylinder
 from .stability import Footprint
 
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
-__all__ = ["SIDECAR_SUFFIX", "hydraulics_from_mapping", "load_hydraulics", "sidecar_path"]
+__all__ = [
+    "MAX_CYLINDERS",
+    "SIDECAR_SUFFIX",
+    "hydraulics_from_mapping",
+    "load_hydraulics",
+    "sidecar_path",
+]
 
 SIDECAR_SUFFIX = ".hydraulics.toml"
+#: the most identical cylinders in parallel one joint may have (``count``): an excavator has
+#: one or two per joint; four leaves room for heavy machines and mining shovels
+MAX_CYLINDERS = 4
 _TOP_KEYS = ("format", "footprint", "pump", "swing", "cylinders")
 _FOOTPRINT_KEYS = ("track_length", "tumbler_distance", "track_gauge", "shoe_width", "friction")
 _PUMP_KEYS = ("max_flow", "efficiency")
@@ -77,10 +82,7 @@ def load_hydraulics(exc: Excavator, path: str | Path | None = None) -> Hydraulic
             f"hydraulic sidecar not found: {path} (expected next to the URDF "
             f"as <stem>{SIDECAR_SUFFIX}; format in models/README.md)"
         )
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise HydraulicsError(f"{path} is not valid TOML: {err}") from None
+    data = load_toml(path, HydraulicsError, "hydraulic sidecar")
     return hydraulics_from_mapping(exc, data, source=str(path))
 
 
@@ -178,8 +180,11 @@ def _cylinder(exc: Excavator, role: str, table: Mapping, src: str) -> Cylinder:
     jid = exc.joint_ids[JOINT_ROLES.index(role)]
     axis = _joint_axis(exc, jid)
     count = t["count"]
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise HydraulicsError(f"{src}: [{name}] count = {count!r} must be an integer >= 1")
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_CYLINDERS:
+        raise HydraulicsError(
+            f"{src}: [{name}] count = {count!r} must be an integer from 1 to {MAX_CYLINDERS} "
+            f"(identical cylinders in parallel on one joint)"
+        )
     bore = _number(t, name, "bore", src, hi=2.0)
     rod = _number(t, name, "rod_diameter", src, hi=2.0)
     if rod >= bore:

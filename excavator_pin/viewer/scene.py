@@ -47,6 +47,7 @@ import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
 
+from .._budget import check_memory
 from ..errors import ExcavatorPinError, ViewerError
 from ..model import working_range
 from ..model.excavator import Excavator
@@ -64,6 +65,9 @@ __all__ = ["COLOUR_BY", "Viewer"]
 #: the result fields :meth:`Viewer.animate` can colour the segments by
 COLOUR_BY = ("M_dynamic", "M_static", "P")
 
+#: memory an animation needs per frame and visual part [bytes]: the 16 t model's 22 parts
+#: at 3,600 frames need 125 MB (35 kB a frame), rounded up
+BYTES_PER_NODE_FRAME = 2500
 _ROOT = "excavator"  # Pinocchio's root node name in the scene
 _CAMERA = "/Cameras/default"
 _FOV = 35.0  # vertical field of view of the side camera [deg]
@@ -279,6 +283,14 @@ class Viewer:
             raise ViewerError(
                 f"colour_by {colour_by!r} is not one of {', '.join(COLOUR_BY)} (or None)"
             )
+        frames = math.floor((t[-1] - t[0]) * fps + 0.5) + 1
+        check_memory(
+            frames * max(self.excavator.visual_model.ngeoms, 1) * BYTES_PER_NODE_FRAME,
+            f"an animation of {frames:,} frames ({t[-1] - t[0]:g} s at {fps:g} fps) of "
+            f"{self.excavator.visual_model.ngeoms} visual parts",
+            ViewerError,
+            "lower the frame rate (20-30 fps is smooth)",
+        )
         times = np.arange(0.0, t[-1] - t[0] + 0.5 / fps, 1.0 / fps) + t[0]
         idx = np.minimum(np.searchsorted(t, times - 1e-12), t.size - 1)
         W = np.asarray(result.W, dtype=float)[idx]

@@ -18,9 +18,40 @@ import numpy as np
 from ..errors import GridError
 from ..model.excavator import JOINT_ROLES, Excavator
 
-__all__ = ["Grid", "PITCH_ROLES", "check_count"]
+__all__ = [
+    "Grid",
+    "MAX_JOINT_VALUES",
+    "MAX_POSES",
+    "MAX_SWING_ANGLES",
+    "PITCH_ROLES",
+    "check_count",
+    "check_poses",
+]
 
 PITCH_ROLES = ("boom", "arm", "bucket")
+#: the most poses a sweep may have: about an hour at the fast path's 3 million poses a second
+MAX_POSES = 10**10
+#: the most swing angles a sweep may have: one every 0.1° of a full turn
+MAX_SWING_ANGLES = 3600
+#: the most values one pitch joint may have: a step of 0.0002° over a 200° range
+MAX_JOINT_VALUES = 10**6
+
+
+def check_poses(counts: Sequence[int], what: str) -> int:
+    """The pose count of a grid with ``counts`` values per joint; GridError above
+    :data:`MAX_POSES` (``what`` says which request, for the message)."""
+    n = math.prod(int(c) for c in counts)
+    if max(counts[1:], default=0) > MAX_JOINT_VALUES:
+        raise GridError(
+            f"{what} gives {max(counts[1:]):,} values to one joint, more than the "
+            f"{MAX_JOINT_VALUES:,} a sweep may have per joint"
+        )
+    if n > MAX_POSES:
+        raise GridError(
+            f"{what} gives {n:.3g} poses ({' x '.join(f'{int(c):,}' for c in counts)}), "
+            f"more than the {MAX_POSES:.0e} a sweep may have; use fewer"
+        )
+    return n
 
 
 def check_count(value, what: str) -> int:
@@ -46,6 +77,11 @@ def _check_angles(excavator: Excavator, role: str, values) -> np.ndarray:
         raise GridError(f"{role} angles must be numbers [rad], got {values!r}") from None
     if v.ndim != 1 or v.size == 0:
         raise GridError(f"{role} angles must be a non-empty list [rad], got {values!r}")
+    if role == "swing" and v.size > MAX_SWING_ANGLES:
+        raise GridError(
+            f"{v.size:,} swing angles: a sweep takes at most {MAX_SWING_ANGLES:,} "
+            f"(one every 0.1 deg of a turn)"
+        )
     if not np.all(np.isfinite(v)):
         raise GridError(f"{role} angles must be finite, got {v.tolist()}")
     lo, hi = _limits(excavator, role)
@@ -130,7 +166,7 @@ class Grid:
     @property
     def size(self) -> int:
         """Number of poses."""
-        return int(np.prod(self.shape, dtype=np.int64))
+        return math.prod(self.shape)
 
     def angles(self, index) -> np.ndarray:
         """Angles [rad] (n, 4) of the poses with flat indices ``index``."""
@@ -143,6 +179,7 @@ class Grid:
         """GridError unless every value is finite and inside the joint limits."""
         for role in JOINT_ROLES:
             _check_angles(excavator, role, getattr(self, role))
+        check_poses(self.shape, "the grid")
         return self
 
     @classmethod
@@ -176,9 +213,11 @@ class Grid:
             counts = [
                 check_count(c, f"{r} resolution") for r, c in zip(PITCH_ROLES, items, strict=True)
             ]
+        sw = _check_angles(excavator, "swing", swing)
+        check_poses([sw.size, *counts], f"resolution {resolution!r}")
         rng = _ranges(excavator, ranges)
         vals = [_values(*rng[r], n) for r, n in zip(PITCH_ROLES, counts, strict=True)]
-        return cls(_check_angles(excavator, "swing", swing), *vals)
+        return cls(sw, *vals)
 
     @classmethod
     def from_budget(
@@ -195,6 +234,10 @@ class Grid:
         counts share one step [rad] across their ranges, the smallest step that fits.
         """
         poses = check_count(poses, "poses")
+        if poses > MAX_POSES:
+            raise GridError(
+                f"poses = {poses:.3g} is more than the {MAX_POSES:.0e} a sweep may have"
+            )
         sw = _check_angles(excavator, "swing", swing)
         per = poses // sw.size
         if per < 1:

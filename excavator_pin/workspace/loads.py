@@ -18,6 +18,9 @@ from ..errors import GridError
 
 __all__ = [
     "DIGGING_JOINTS",
+    "MAX_PAYLOAD",
+    "MAX_TIP_FORCE",
+    "MAX_TIP_MOMENT",
     "DiggingForce",
     "TipLoad",
     "WorldWrench",
@@ -26,15 +29,23 @@ __all__ = [
 ]
 
 DIGGING_JOINTS = ("bucket", "arm")
+#: the largest payload a sweep takes [kg]: ten times the largest mining shovel's (~100 t);
+#: beyond this the moments lose their meaning (and 1e308 overflows to inf - inf = NaN)
+MAX_PAYLOAD = 1e6
+#: the largest tip force [N] and couple [N·m] a sweep takes: far above any digging force
+MAX_TIP_FORCE = 1e8
+MAX_TIP_MOMENT = 1e9
 
 
-def _vector3(value, what: str) -> np.ndarray:
+def _vector3(value, what: str, limit: float) -> np.ndarray:
     try:
         v = np.asarray(value, dtype=float).reshape(3)
     except (TypeError, ValueError):
         raise GridError(f"{what} must be 3 numbers (x, y, z), got {value!r}") from None
     if not np.all(np.isfinite(v)):
         raise GridError(f"{what} must be finite, got {v.tolist()}")
+    if np.linalg.norm(v / limit) > 1.0:  # scaled: the norm of 1e308s would overflow
+        raise GridError(f"{what} {v.tolist()} is larger than the {limit:.0e} a sweep takes")
     return v
 
 
@@ -50,8 +61,10 @@ class WorldWrench:
     moment: np.ndarray = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "force", _vector3(self.force, "tip force [N]"))
-        object.__setattr__(self, "moment", _vector3(self.moment, "tip moment [N·m]"))
+        object.__setattr__(self, "force", _vector3(self.force, "tip force [N]", MAX_TIP_FORCE))
+        object.__setattr__(
+            self, "moment", _vector3(self.moment, "tip moment [N·m]", MAX_TIP_MOMENT)
+        )
 
     def describe(self) -> dict:
         """JSON-ready description."""
@@ -86,6 +99,10 @@ class DiggingForce:
             raise GridError(f"digging force must be a number [N], got {self.force!r}") from None
         if not math.isfinite(force) or force < 0:
             raise GridError(f"digging force must be finite and >= 0 N, got {force}")
+        if force > MAX_TIP_FORCE:
+            raise GridError(
+                f"digging force {force:g} N is larger than the {MAX_TIP_FORCE:.0e} N a sweep takes"
+            )
         object.__setattr__(self, "force", force)
 
     def describe(self) -> dict:
@@ -111,6 +128,10 @@ def check_payload(payload) -> float:
         raise GridError(f"payload must be a mass in kg, got {payload!r}") from None
     if not math.isfinite(value) or value < 0:
         raise GridError(f"payload must be finite and >= 0 kg, got {value}")
+    if value > MAX_PAYLOAD:
+        raise GridError(
+            f"payload {value:g} kg is larger than the {MAX_PAYLOAD:.0e} kg a sweep takes"
+        )
     return value
 
 

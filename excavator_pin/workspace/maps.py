@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model.excavator import JOINT_ROLES
 
-__all__ = ["MapAccumulator", "MomentMaps"]
+__all__ = ["MAP_BYTES_PER_CELL", "MapAccumulator", "MomentMaps", "map_cells"]
 
 
 @dataclass(frozen=True)
@@ -99,17 +99,32 @@ class MomentMaps:
         }
 
 
+#: memory one map cell takes while the sweep streams [bytes]: max and min of four moments, a
+#: count, and a chunk's bincount
+MAP_BYTES_PER_CELL = 80
+
+
+def _extent(chain, cell: float) -> tuple[int, int, int, int]:
+    """(first column, first row, columns, rows) of the cells the tip can reach."""
+    horizontal, height, length = chain.reach_bound()
+    r = horizontal + length + cell
+    c0 = math.floor(-r / cell)  # cells are [k·cell, (k+1)·cell)
+    k0 = math.floor((height - length - cell) / cell)
+    return c0, k0, math.ceil(r / cell) - c0 + 1, math.ceil((height + length + cell) / cell) - k0 + 1
+
+
+def map_cells(chain, cell: float) -> int:
+    """How many cells of ``cell`` [m] the maps of ``chain`` hold while they stream."""
+    _, _, nr, nh = _extent(chain, cell)
+    return nr * nh
+
+
 class MapAccumulator:
     """Streaming per-cell max/min of the four moments."""
 
     def __init__(self, chain, cell: float):
-        horizontal, height, length = chain.reach_bound()
-        r = horizontal + length + cell
         self.cell = cell
-        self.c0 = math.floor(-r / cell)  # cells are [k·cell, (k+1)·cell)
-        self.k0 = math.floor((height - length - cell) / cell)
-        self.nr = math.ceil(r / cell) - self.c0 + 1
-        self.nh = math.ceil((height + length + cell) / cell) - self.k0 + 1
+        self.c0, self.k0, self.nr, self.nh = _extent(chain, cell)
         size = self.nr * self.nh
         self.hi = np.full((4, size), -np.inf)
         self.lo = np.full((4, size), np.inf)

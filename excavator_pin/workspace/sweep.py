@@ -21,19 +21,19 @@ the drive absorbs the same amount).
 from __future__ import annotations
 
 import math
-import os
 import sys
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from .._budget import check_memory
 from ..errors import GridError
 from ..model.excavator import JOINT_ROLES, Excavator
 from ..model.working_range import envelope as working_range
 from .fast_statics import Chain, coefficients, fast_path_unsupported, finish
 from .grid import Grid, check_count
 from .loads import DiggingForce, TipLoad, WorldWrench, check_payload
-from .maps import MapAccumulator, MomentMaps
+from .maps import MAP_BYTES_PER_CELL, MapAccumulator, MomentMaps, map_cells
 from .results import SUPPORT_NAMES, Extremes, WorkspaceResult
 from .statics import PinocchioPath, choose_method
 
@@ -163,23 +163,27 @@ def _cell(cell) -> float:
     return cell
 
 
-#: memory the per-pose arrays take [bytes]: q, tip, M_static, support, then power (21 floats)
-_KEPT_BYTES_PER_POSE = 21 * 8
+#: memory the per-pose arrays take [bytes]: q, tip, M_static, support, then power and its
+#: temporary (29 floats)
+_KEPT_BYTES_PER_POSE = 29 * 8
+#: memory one pose of a chunk takes while it is computed [bytes] (coefficients, moments,
+#: supports, map indices), rounded up
+_CHUNK_BYTES_PER_POSE = 1000
 
 
-def _physical_memory() -> float:
-    """The machine's RAM [bytes] (inf where the OS does not say)."""
-    try:
-        return float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (AttributeError, ValueError, OSError):
-        return math.inf
-
-
-def _too_many_to_keep(n: int, need: float) -> GridError:
-    return GridError(
-        f"keeping the per-pose arrays of {n:,} poses needs {need / 1e9:,.1f} GB, "
-        f"more than this machine has: sweep with keep_poses=False (CLI --no-poses) "
-        f"to get the reductions only, or use fewer poses"
+def _check_sweep_memory(grid: Grid, chunk_size: int, cells: int, keep_poses: bool) -> None:
+    n = grid.size
+    need = min(chunk_size, n) * _CHUNK_BYTES_PER_POSE + cells * MAP_BYTES_PER_CELL
+    parts = f"{n:,} poses, {cells:,} map cells"
+    if keep_poses:
+        need += n * _KEPT_BYTES_PER_POSE
+        parts += ", the per-pose arrays kept"
+    check_memory(
+        need,
+        f"a sweep of {parts}",
+        GridError,
+        "sweep with keep_poses=False (CLI --no-poses) to keep the reductions only, "
+        "use fewer poses or a larger cell",
     )
 
 
@@ -196,18 +200,12 @@ class _Reductions:
         )
         self.kept = None
         if keep_poses:
-            need = n * _KEPT_BYTES_PER_POSE
-            if need > _physical_memory():
-                raise _too_many_to_keep(n, need)
-            try:
-                self.kept = {
-                    "q": np.empty((n, 4)),
-                    "tip": np.empty((n, 3)),
-                    "M": np.empty((n, 4)),
-                    "support": np.empty((n, 6)),
-                }
-            except MemoryError:
-                raise _too_many_to_keep(n, need) from None
+            self.kept = {
+                "q": np.empty((n, 4)),
+                "tip": np.empty((n, 3)),
+                "M": np.empty((n, 4)),
+                "support": np.empty((n, 6)),
+            }
 
     def add(self, res, index: np.ndarray, angles) -> None:
         """One chunk: static results ``res`` of the poses with flat indices ``index``."""
@@ -310,19 +308,20 @@ def sweep(
 
     chain = Chain(excavator)
     n, nk = grid.size, grid.shape[3]
+    _check_sweep_memory(grid, chunk_size, map_cells(chain, cell), keep_poses)
     red = _Reductions(chain, cell, n, keep_poses)
     fallback = PinocchioPath(excavator, payload) if method == "pinocchio" else None
-    sw_i, bm_i, ar_i = np.unravel_index(np.arange(n // nk), grid.shape[:3])
     trig = np.stack([np.ones(nk), np.cos(grid.bucket), np.sin(grid.bucket)])
     with _progress(n, progress) as bar:
         for blocks, k0, k1 in _chunks(grid, chunk_size):
             index = (blocks[:, None] * nk + np.arange(k0, k1)[None, :]).ravel()
             if fallback is None:  # one coefficient set per (swing, boom, arm) block
+                sw_i, bm_i, ar_i = np.unravel_index(blocks, grid.shape[:3])
                 kc, sense = coefficients(
                     chain,
-                    grid.swing[sw_i[blocks]],
-                    grid.boom[bm_i[blocks]],
-                    grid.arm[ar_i[blocks]],
+                    grid.swing[sw_i],
+                    grid.boom[bm_i],
+                    grid.arm[ar_i],
                     payload,
                     tip_load,
                 )
