@@ -7,11 +7,15 @@ import); ``from excavator_pin import simulate`` works as usual.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING
+from ._interrupt import quiet_while_starting as _quiet_while_starting
+
+_quiet_while_starting()  # Ctrl-C while the command line starts: one line, exit 130
+
+import importlib  # noqa: E402
+from typing import TYPE_CHECKING  # noqa: E402
 
 # eager: the submodule excavator_pin.compare would otherwise shadow the function once imported
-from .compare import compare
+from .compare import compare  # noqa: E402
 
 if TYPE_CHECKING:
     from .cycle import (

@@ -13,7 +13,15 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "excavator_pin"
-SHARED = {"errors", "_repr", "_layout", "__version__"}  # used by every layer
+SHARED = {
+    "errors",
+    "_repr",
+    "_layout",
+    "_budget",
+    "_json",
+    "_toml",
+    "__version__",
+}  # used by every layer
 #: subpackage → the parts of the package it may import (besides itself and SHARED)
 ALLOWED = {
     "model": set(),

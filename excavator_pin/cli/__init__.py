@@ -19,6 +19,7 @@ import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from .._interrupt import restore as restore_interrupt
 from ..errors import ExcavatorPinError
 from ..model.excavator import DEFAULT_ROLES, Excavator
 from ..model.loader import load
@@ -144,10 +145,40 @@ def load_model(args: argparse.Namespace) -> Excavator:
     return load(args.urdf, parse_roles(args.roles))
 
 
+#: characters the temporary folder beside ``--out`` adds to its name (".NAME-" + 8 random)
+_TMP_EXTRA = 10
+
+
+def check_name_lengths(path: Path, option: str, extra: int = 0) -> None:
+    """CliError when a component of ``path`` (the last plus ``extra`` bytes) is longer than
+    the file system allows, or the whole path is."""
+    probe = path.absolute()
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    try:
+        name_max = os.pathconf(probe, "PC_NAME_MAX")
+        path_max = os.pathconf(probe, "PC_PATH_MAX")
+    except (OSError, ValueError, AttributeError):
+        name_max, path_max = 255, 4096
+    parts = path.parts
+    for i, part in enumerate(parts):
+        size = len(os.fsencode(part)) + (extra if i == len(parts) - 1 else 0)
+        if size > name_max:
+            shown = part if len(part) <= 40 else f"{part[:20]}...{part[-10:]}"
+            raise CliError(
+                f"{option}: the name {shown!r} is {len(os.fsencode(part))} bytes long; "
+                f"the file system allows {name_max - (extra if i == len(parts) - 1 else 0)}"
+            )
+    if len(os.fsencode(str(path.absolute()))) + extra >= path_max:
+        raise CliError(f"{option}: the path is longer than the file system allows ({path_max})")
+
+
 def check_out(out: str | Path, option: str = "--out") -> Path:
     """Fail early, before any computation, when ``out`` cannot become an output folder: it is
-    a file, an ancestor is a file, or the nearest existing ancestor is not writable."""
+    a file, an ancestor is a file, the nearest existing ancestor is not writable, or a name
+    in it is too long for the file system."""
     out = Path(out)
+    check_name_lengths(out, option, _TMP_EXTRA)
     if out.exists() and not out.is_dir():
         raise CliError(f"{option} {out} exists and is not a directory")
     probe = out
@@ -251,6 +282,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _main(argv: Sequence[str] | None) -> int:
     try:
+        restore_interrupt()  # from here on Ctrl-C is a KeyboardInterrupt, caught below
         args = build_parser().parse_args(argv)
         with warnings.catch_warnings():
             warnings.simplefilter("default")

@@ -7,13 +7,13 @@ chart, and writes ``DIR/summary.json``, ``DIR/lift_capacity.csv`` and ``DIR/figu
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._json import dumps as dumps_json
 from ..drives.hydraulics import Hydraulics
 from ..drives.iso6015 import ToolForce, iso6015
 from ..drives.iso10567 import (
@@ -97,18 +97,6 @@ def _grid(text: str) -> tuple[int, int, int]:
             f"--grid {text!r}: give three counts >= 1, e.g. 25,25,65 (boom, arm, bucket)"
         )
     return counts
-
-
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    return obj
 
 
 def _print_chart(lc) -> None:
@@ -252,7 +240,7 @@ def run(args) -> int:
         "checks": problems,
     }
     with output_dir(args.out, ("summary.json", "lift_capacity.csv", "figures")) as tmp:
-        (tmp / "summary.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")
+        (tmp / "summary.json").write_text(dumps_json(summary, indent=2) + "\n")
         lc.to_dataframe().to_csv(tmp / "lift_capacity.csv", index=False)
         figs = tmp / "figures"
         figs.mkdir()

@@ -2,15 +2,11 @@
 
 from __future__ import annotations
 
-import json
-import math
 import threading
-from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from .._json import dumps as dumps_json
 from ..cycle.joint_trajectory import compare_characters
 from ..cycle.results import CycleResult
 from ..cycle.task_file import load_task
@@ -74,18 +70,6 @@ def extra_summary(exc: Excavator, result: CycleResult, drives: CycleDrives | Non
     return drive_summary(exc, drives)
 
 
-def _json_ready(value):
-    if isinstance(value, Mapping):
-        return {str(k): _json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
-
-
 def run(args) -> int:
     check_out(args.out)
     exc = load_model(args)
@@ -133,7 +117,7 @@ def run(args) -> int:
                     f"--hydraulics {NO_HYDRAULICS}: no cylinder, pump or stability outputs"
                 )
             (tmp / "summary.json").write_text(
-                json.dumps(_json_ready(summary), indent=2, ensure_ascii=False) + "\n",
+                dumps_json(summary, indent=2, ensure_ascii=False) + "\n",
                 encoding="utf-8",
             )
             here = draw([n for n in CYCLE_FIGURES if n not in CHILD_FIGURES])

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import ViewerError
-from . import CliError, add_model_args, load_model
+from . import _TMP_EXTRA, CliError, add_model_args, check_name_lengths, load_model
 
 if TYPE_CHECKING:  # meshcat is slow to import: only when the command runs
     from ..viewer import Viewer
@@ -65,6 +65,7 @@ def run(args) -> int:
         raise CliError(f"--fps {args.fps}: must be > 0 frames per second")
     if args.html is not None:  # checked before the server starts
         html = Path(args.html)
+        check_name_lengths(html, "--html", _TMP_EXTRA)
         if html.is_dir():
             raise CliError(
                 f"--html {html}: cannot write the scene there: it is a directory; "

@@ -24,11 +24,13 @@ convention of manufacturers' ratings; the tool force is then least for a given m
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._budget import check_memory
 from .._repr import compact_repr
 from ..errors import HydraulicsError
 from ..model import kinematics as kin
@@ -40,9 +42,12 @@ from .stability import support_moments
 if TYPE_CHECKING:  # imported where used: slow to import
     import pandas as pd
 
-__all__ = ["ToolForce", "iso6015", "linear_limit", "max_radius_bucket_angle"]
+__all__ = ["BYTES_PER_POSE", "ToolForce", "iso6015", "linear_limit", "max_radius_bucket_angle"]
 
 KINDS = ("bucket", "arm")
+#: memory a rating needs per grid pose [bytes]: ``excavator-pin rate``'s ratings peak at
+#: 2.0 kB per pose of its grid (both forces, the maps), rounded up
+BYTES_PER_POSE = 2500
 
 
 @dataclass(frozen=True)
@@ -201,6 +206,13 @@ def iso6015(
         raise HydraulicsError(f"ISO 6015 force kind {kind!r}; valid: {', '.join(KINDS)}")
     if len(grid) != 3 or any(int(g) < 1 for g in grid):
         raise HydraulicsError(f"grid = {grid!r}: three counts >= 1 (boom, arm, bucket)")
+    n = math.prod(int(g) for g in grid)
+    check_memory(
+        n * BYTES_PER_POSE,
+        f"an ISO 6015 grid of {' x '.join(f'{int(g):,}' for g in grid)} = {n:,} poses",
+        HydraulicsError,
+        "use fewer poses (CLI --grid NB,NA,NK)",
+    )
     angles = _pose_grid(exc, kind, tuple(int(g) for g in grid))
     st = kin.placements(kin.chain(exc), angles)
     k_act = JOINT_ROLES.index(kind)

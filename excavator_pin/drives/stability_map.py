@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._json import dumps as dumps_json
 from ..errors import GridError, HydraulicsError
 from ..model import Excavator
 from ..workspace.fast_statics import Chain, frames
@@ -188,5 +189,5 @@ def add_sweep_stability(
     if summary_path.is_file():
         summary = json.loads(summary_path.read_text())
         summary["stability"] = smap.summary(result) if smap is not None else {"note": note}
-        summary_path.write_text(json.dumps(summary, indent=2) + "\n")
+        summary_path.write_text(dumps_json(summary, indent=2) + "\n")
     return smap

@@ -20,11 +20,13 @@ from ..model.excavator import JOINT_ROLES, Excavator
 
 __all__ = [
     "Grid",
+    "MAX_JOINT_ANGLE",
     "MAX_JOINT_VALUES",
     "MAX_POSES",
     "MAX_SWING_ANGLES",
     "PITCH_ROLES",
     "check_count",
+    "check_joints",
     "check_poses",
 ]
 
@@ -63,6 +65,31 @@ def check_count(value, what: str) -> int:
     if value < 1:
         raise GridError(f"{what} must be >= 1, got {value}")
     return int(value)
+
+
+#: the largest finite joint limit a sweep takes [rad]: two turns either way
+MAX_JOINT_ANGLE = 4 * math.pi
+
+
+def check_joints(excavator: Excavator) -> None:
+    """GridError unless every role's joint turns about a non-zero axis within limits a sweep
+    can span (finite ones within ±:data:`MAX_JOINT_ANGLE`)."""
+    for k, role in enumerate(JOINT_ROLES):
+        joint = excavator.model.joints[excavator.joint_ids[k]].extract()
+        axis = getattr(joint, "axis", None)
+        if axis is not None and not np.linalg.norm(axis) > 1e-9:
+            raise GridError(
+                f"the {role} joint's axis is {np.asarray(axis).tolist()}: a zero-length axis "
+                f"turns nothing; give the joint a unit <axis xyz=...>"
+            )
+        lo, hi = _limits(excavator, role)
+        for v in (lo, hi):
+            if math.isnan(v) or (math.isfinite(v) and abs(v) > MAX_JOINT_ANGLE):
+                raise GridError(
+                    f"the {role} joint's limits [{lo:g}, {hi:g}] rad reach beyond the "
+                    f"±{MAX_JOINT_ANGLE:.4g} rad (two turns) a sweep can span; give the "
+                    f"joint its real limits"
+                )
 
 
 def _limits(excavator: Excavator, role: str) -> tuple[float, float]:

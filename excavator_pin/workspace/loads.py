@@ -44,7 +44,7 @@ def _vector3(value, what: str, limit: float) -> np.ndarray:
         raise GridError(f"{what} must be 3 numbers (x, y, z), got {value!r}") from None
     if not np.all(np.isfinite(v)):
         raise GridError(f"{what} must be finite, got {v.tolist()}")
-    if np.linalg.norm(v / limit) > 1.0:  # scaled: the norm of 1e308s would overflow
+    if np.max(np.abs(v)) > limit:
         raise GridError(f"{what} {v.tolist()} is larger than the {limit:.0e} a sweep takes")
     return v
 

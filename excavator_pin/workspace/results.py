@@ -9,13 +9,13 @@ envelope and, on request, the per-pose arrays; with its tables (``to_dataframe``
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .._json import dumps as dumps_json
 from .._repr import compact_repr
 from ..errors import GridError
 from ..model.working_range import Envelope
@@ -240,20 +240,10 @@ class WorkspaceResult:
         summary = self.summary()
         summary["files"] = {"poses": "workspace.npz" if poses else None, "maps": "maps.npz"}
         path = out / "summary.json"
-        path.write_text(json.dumps(_clean(summary), indent=1, allow_nan=False) + "\n")
+        path.write_text(dumps_json(summary, indent=1) + "\n")
         written.append(path)
         return written
 
 
 def _nan_none(values) -> list:
     return [None if not math.isfinite(v) else float(v) for v in values]
-
-
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj

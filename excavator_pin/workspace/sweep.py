@@ -31,7 +31,7 @@ from ..errors import GridError
 from ..model.excavator import JOINT_ROLES, Excavator
 from ..model.working_range import envelope as working_range
 from .fast_statics import Chain, coefficients, fast_path_unsupported, finish
-from .grid import Grid, check_count
+from .grid import Grid, check_count, check_joints
 from .loads import DiggingForce, TipLoad, WorldWrench, check_payload
 from .maps import MAP_BYTES_PER_CELL, MapAccumulator, MomentMaps, map_cells
 from .results import SUPPORT_NAMES, Extremes, WorkspaceResult
@@ -135,6 +135,7 @@ def _progress(total: int, progress: bool | None):
 
 
 def _grid(excavator: Excavator, grid, resolution, poses, swing, ranges) -> Grid:
+    check_joints(excavator)
     if grid is not None:
         if not isinstance(grid, Grid):
             raise GridError(f"grid must be a Grid, got {type(grid).__name__}")
