@@ -38,6 +38,7 @@ nav:
       - Comparing models: guide/compare.md
       - Report: guide/report.md
       - Every command: guide/commands.md
+      - Limits: guide/limits.md
   - How it is checked:
       - Overview: checks/index.md
       - Dynamics: checks/dynamics.md

@@ -145,6 +145,13 @@ def load_model(args: argparse.Namespace) -> Excavator:
     return load(args.urdf, parse_roles(args.roles))
 
 
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except OSError:  # a name too long, say
+        return False
+
+
 #: characters the temporary folder beside ``--out`` adds to its name (".NAME-" + 8 random)
 _TMP_EXTRA = 10
 
@@ -153,7 +160,7 @@ def check_name_lengths(path: Path, option: str, extra: int = 0) -> None:
     """CliError when a component of ``path`` (the last plus ``extra`` bytes) is longer than
     the file system allows, or the whole path is."""
     probe = path.absolute()
-    while not probe.exists() and probe != probe.parent:
+    while not _exists(probe) and probe != probe.parent:
         probe = probe.parent
     try:
         name_max = os.pathconf(probe, "PC_NAME_MAX")
