@@ -11,13 +11,13 @@ import pytest
 from conftest import DEFAULT_URDF, MODELS, USER_ROLES
 
 import excavator_pin
+from excavator_pin._toml import tomllib
 from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states
 from excavator_pin.drives.linkage import DirectCylinder, FourBarCylinder
 from excavator_pin.drives.sidecar import (
     hydraulics_from_mapping,
     load_hydraulics,
     sidecar_path,
-    tomllib,
 )
 from excavator_pin.errors import HydraulicsError
 from excavator_pin.model import design, urdf_writer

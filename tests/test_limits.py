@@ -244,22 +244,38 @@ def test_summaries_are_strict_json(work, capsys):
 
 
 # -- Ctrl-C while starting --------------------------------------------------------------------
-@pytest.mark.parametrize("delay", [0.05, 0.15, 0.3])
-def test_ctrl_c_while_starting_is_one_line_exit_130(tmp_path, delay):
+def _loaded(pid: int, library: str) -> bool:
+    try:
+        return library in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("library", ["pinocchio", "matplotlib"])
+def test_ctrl_c_while_starting_is_one_line_exit_130(tmp_path, library):
+    """SIGINT once the package has begun to import (Pinocchio's library is mapped, or
+    matplotlib's, which the command line loads later): before that it is Python's own start."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "excavator_pin", "info"],
+        [sys.executable, "-m", "excavator_pin", "simulate", "--out", "out"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         cwd=tmp_path,
     )
-    time.sleep(delay)
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
-    if proc.returncode == 0:  # finished before the signal came: nothing to check
-        return
+    try:
+        deadline = time.monotonic() + 120
+        while not _loaded(proc.pid, library) and proc.poll() is None:
+            assert time.monotonic() < deadline, f"{library} never loaded"
+            time.sleep(0.002)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
     assert proc.returncode == 130, err
     assert err == "error: interrupted\n"
+    assert not (tmp_path / "out").exists()
 
 
 def test_importing_the_package_keeps_pythons_ctrl_c():
