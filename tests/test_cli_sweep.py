@@ -139,7 +139,8 @@ BAD = {
     "tip_force_negative": (["--tip-force", "bucket:-3"], "-3"),
     "tip_force_nan": (["--tip-force", "0,nan,0"], "nan"),
     "unknown_role": (["--roles", "stick=arm"], "stick"),
-    "too_many_poses_to_keep": (["--resolution", "5000"], "--no-poses"),
+    "too_many_poses_to_keep": (["--resolution", "2000"], "--no-poses"),
+    "too_many_poses": (["--resolution", "5000", "--no-poses"], "1e+10"),
 }
 
 

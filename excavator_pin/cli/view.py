@@ -46,8 +46,8 @@ def register(sub) -> None:
         "--host",
         default="127.0.0.1",
         metavar="ADDRESS",
-        help="address the live page listens on; the default is the loopback only (this "
-        "machine); 0.0.0.0 opens it to every network this machine is on",
+        help="address the live page listens on: the loopback (this machine only) unless "
+        "asked otherwise; 0.0.0.0 opens it to every network this machine is on",
     )
     p.set_defaults(func=run)
 
