@@ -38,6 +38,8 @@ nav:
       - Comparing models: guide/compare.md
       - Report: guide/report.md
       - Every command: guide/commands.md
+      - Limits: guide/limits.md
+      - "Limits: model files": guide/limits_model.md
       - Output folders: guide/limits_outputs.md
   - How it is checked:
       - Overview: checks/index.md

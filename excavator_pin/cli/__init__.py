@@ -18,6 +18,7 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+from .._interrupt import restore as restore_interrupt
 from ..errors import ExcavatorPinError
 from ..model.excavator import DEFAULT_ROLES, Excavator
 from ..model.loader import load
@@ -213,6 +214,7 @@ def one_line(text: str) -> str:
 
 def _main(argv: Sequence[str] | None) -> int:
     try:
+        restore_interrupt()  # from here on Ctrl-C is a KeyboardInterrupt, caught below
         with signals.handled():
             args = build_parser().parse_args(argv)
             with warnings.catch_warnings(), outputs.command(args.command):

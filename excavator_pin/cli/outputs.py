@@ -39,6 +39,8 @@ try:
 except ImportError:  # pragma: no cover (Windows: no lock)
     fcntl = None
 
+from .paths import check_name_lengths
+
 __all__ = [
     "JOURNAL",
     "LOCK",
@@ -119,6 +121,7 @@ def check_out(out: str | Path, option: str = "--out") -> Path:
     run holds it); otherwise make it, lock it for this run (until :func:`release_all`) and
     recover an interrupted commit in it (:func:`recover`)."""
     out = Path(out)
+    check_name_lengths(out, option)  # names that are too long fail here, not at the commit
     if out.exists() and not out.is_dir():
         raise OutputError(f"{option} {out} exists and is not a directory")
     probe = out

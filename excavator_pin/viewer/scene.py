@@ -47,6 +47,7 @@ import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
 
+from .._budget import check_memory
 from ..errors import ExcavatorPinError, ViewerError
 from ..model import working_range
 from ..model.excavator import Excavator
@@ -54,7 +55,7 @@ from ..model.working_range import Envelope
 from . import overlays
 from .overlays import OVERLAY, TIP_PATH_COLOUR
 from .page import iframe, in_order, write_page
-from .server import Server, Window, clients
+from .server import LOOPBACK, Server, Window, clients
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..cycle.results import CycleResult
@@ -64,6 +65,9 @@ __all__ = ["COLOUR_BY", "Viewer"]
 #: the result fields :meth:`Viewer.animate` can colour the segments by
 COLOUR_BY = ("M_dynamic", "M_static", "P")
 
+#: memory an animation needs per frame and visual part [bytes]: the 16 t model's 22 parts
+#: at 3,600 frames need 125 MB (35 kB a frame), rounded up
+BYTES_PER_NODE_FRAME = 2500
 _ROOT = "excavator"  # Pinocchio's root node name in the scene
 _CAMERA = "/Cameras/default"
 _FOV = 35.0  # vertical field of view of the side camera [deg]
@@ -74,15 +78,19 @@ class Viewer:
 
     Use it as a context manager (or call :meth:`close`): the server process ends when the block
     ends, also on errors; any left running end when Python exits. ``timeout`` [s] bounds every
-    request to the server. The page is at :attr:`url`; the camera looks at the machine from its
-    right side (world −y), x to the right and z up, framing the whole machine.
+    request to the server. The page is at :attr:`url`, served on ``host`` only: the loopback
+    (127.0.0.1) unless another address is given, e.g. ``"0.0.0.0"`` for every interface. The
+    camera looks at the machine from its right side (world −y), x to the right and z up,
+    framing the whole machine.
     """
 
-    def __init__(self, excavator: Excavator, *, timeout: float = 20.0) -> None:
+    def __init__(
+        self, excavator: Excavator, *, timeout: float = 20.0, host: str = LOOPBACK
+    ) -> None:
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
             raise ViewerError(f"timeout must be a positive number of seconds, got {timeout!r}")
         self.excavator = excavator
-        self._server = Server(timeout)
+        self._server = Server(timeout, host)
         try:
             self._window = Window(self._server.zmq_url, self._server.web_url, timeout)
             self._vis = meshcat.Visualizer(window=self._window)
@@ -275,6 +283,14 @@ class Viewer:
             raise ViewerError(
                 f"colour_by {colour_by!r} is not one of {', '.join(COLOUR_BY)} (or None)"
             )
+        frames = math.floor((t[-1] - t[0]) * fps + 0.5) + 1
+        check_memory(
+            frames * max(self.excavator.visual_model.ngeoms, 1) * BYTES_PER_NODE_FRAME,
+            f"an animation of {frames:,} frames ({t[-1] - t[0]:g} s at {fps:g} fps) of "
+            f"{self.excavator.visual_model.ngeoms} visual parts",
+            ViewerError,
+            "lower the frame rate (20-30 fps is smooth)",
+        )
         times = np.arange(0.0, t[-1] - t[0] + 0.5 / fps, 1.0 / fps) + t[0]
         idx = np.minimum(np.searchsorted(t, times - 1e-12), t.size - 1)
         W = np.asarray(result.W, dtype=float)[idx]
