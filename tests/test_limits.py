@@ -113,7 +113,8 @@ def test_sweep_loads_and_sizes_are_bounded(work, capsys, args, match):
     "old, new, match",
     [
         ('lower="-0.95" upper="1.05"', 'lower="-1e300" upper="1e300"', r"limits \[-1e\+300"),
-        ('<axis xyz="0.0 -1.0 0.0" />', '<axis xyz="0 0 0" />', r"zero-length axis"),
+        # refused by the loader already (model/urdf_checks.py), the sweep's check is a fallback
+        ('<axis xyz="0.0 -1.0 0.0" />', '<axis xyz="0 0 0" />', r"<axis xyz='0 0 0'> is zero"),
     ],
     ids=["limits-1e300", "zero-axis"],
 )
@@ -131,10 +132,10 @@ def test_sweep_refuses_joints_it_cannot_span(work, capsys, old, new, match):
     "args",
     [
         ["simulate", "--out", "a" * 300],
-        ["simulate", "--out", "d/" + "a" * 250],  # fits alone, not with the temporary's suffix
+        ["simulate", "--out", "d/" + "a" * 256],  # a folder inside --out too long
         ["view", "--html", "b" * 300 + ".html"],
     ],
-    ids=["out", "out-with-temp-suffix", "html"],
+    ids=["out", "out-nested", "html"],
 )
 def test_name_longer_than_the_file_system_allows(work, capsys, args):
     rc = main(args)
