@@ -219,6 +219,9 @@ def _main(argv: Sequence[str] | None) -> int:
             args = build_parser().parse_args(argv)
             with warnings.catch_warnings(), outputs.command(args.command):
                 warnings.simplefilter("default")
+                # a file left open by a run a signal stopped is no news to the user: the
+                # one-line error says what happened
+                warnings.simplefilter("ignore", ResourceWarning)
                 return int(args.func(args) or 0)
     except ExcavatorPinError as exc:
         print(f"error: {one_line(str(exc))}", file=sys.stderr)
