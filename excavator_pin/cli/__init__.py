@@ -136,11 +136,10 @@ def hydraulics_of(exc: Excavator, choice: str | None, option: str = "--hydraulic
     """The :class:`~excavator_pin.drives.hydraulics.Hydraulics` that ``--hydraulics`` chose
     for ``exc``: None for ``none`` or when the default sidecar does not exist; a bad sidecar
     (missing file given, invalid TOML or values) raises."""
-    from ..drives.cycle_drives import sidecar_hydraulics
-    from ..drives.sidecar import load_hydraulics
+    from ..simulation import resolve_hydraulics
 
     if choice is None:
-        return sidecar_hydraulics(exc)
+        return resolve_hydraulics(exc, "sidecar")
     if choice == NO_HYDRAULICS:
         return None
     path = Path(choice)
@@ -149,7 +148,7 @@ def hydraulics_of(exc: Excavator, choice: str | None, option: str = "--hydraulic
             f"{option} {choice}: no such file; give a hydraulic sidecar TOML "
             f"(format in models/README.md) or {NO_HYDRAULICS}"
         )
-    return load_hydraulics(exc, path)
+    return resolve_hydraulics(exc, path)  # a Path: always a file, even one named "sidecar"
 
 
 def load_model(args: argparse.Namespace) -> Excavator:
