@@ -35,6 +35,7 @@ from pathlib import Path
 
 import matplotlib
 import pytest
+from urdf_text import assert_same_urdf
 
 matplotlib.use("Agg")
 
@@ -287,7 +288,7 @@ def test_example_urdf_is_what_its_script_writes():
     )
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
-    assert (ROOT / "examples" / "my_excavator.urdf").read_text() == script.urdf()
+    assert_same_urdf(script.urdf(), (ROOT / "examples" / "my_excavator.urdf").read_text())
     mesh = ROOT / "examples" / "my_excavator_description" / "meshes" / "cab.stl"
     assert mesh.read_text() == script.cab_stl()
     assert (ROOT / "examples" / "my_excavator.hydraulics.toml").read_text() == script.sidecar()

@@ -117,6 +117,24 @@ def robot(design: ExcavatorDesign = DEFAULT_DESIGN) -> yourdfpy.Robot:
     return yourdfpy.Robot(name=design.name, links=links, joints=joints)
 
 
+#: decimals of every ``<origin xyz rpy>`` written: the finest the design rounds to (lengths
+#: [m] and angles [rad] at 1e-6), so a value of the design is written as the design has it
+ORIGIN_DECIMALS = 6
+
+
+def _stable_origins(root: ElementTree.Element) -> None:
+    """Every ``<origin>``'s ``xyz`` and ``rpy`` rounded again, *after* yourdfpy's matrix → Euler
+    conversion (``trimesh.transformations.euler_from_matrix``), so that the written text does
+    not depend on the last bit of numpy's or trimesh's arithmetic (−0.622367 came back as
+    −0.6223669999999999 under numpy 2.4, −0.622367 under others)."""
+    for origin in root.iter("origin"):
+        for key in ("xyz", "rpy"):
+            value = origin.get(key)
+            if value is not None:
+                nums = [round(float(v), ORIGIN_DECIMALS) + 0.0 for v in value.split()]
+                origin.set(key, " ".join(repr(v) for v in nums))
+
+
 def urdf_string(design: ExcavatorDesign = DEFAULT_DESIGN) -> str:
     """The URDF text of a design (deterministic: same design, same bytes)."""
     urdf = yourdfpy.URDF(robot=robot(design), build_scene_graph=False, load_meshes=False)
@@ -129,6 +147,7 @@ def urdf_string(design: ExcavatorDesign = DEFAULT_DESIGN) -> str:
         f"`python -m excavator_pin.model.design`. -->\n"
     )
     root = ElementTree.fromstring(text.encode())
+    _stable_origins(root)
     ElementTree.indent(root, space="  ")
     body = ElementTree.tostring(root, encoding="unicode")
     body = re.sub(r"(?<![\d.])-0\.0(?![\d.])", "0.0", body)  # yourdfpy writes -0.0 pitches
