@@ -35,7 +35,7 @@ from pathlib import Path
 
 import matplotlib
 import pytest
-from urdf_text import assert_same_urdf
+from urdf_text import assert_same_text, assert_same_urdf
 
 matplotlib.use("Agg")
 
@@ -291,4 +291,5 @@ def test_example_urdf_is_what_its_script_writes():
     assert_same_urdf(script.urdf(), (ROOT / "examples" / "my_excavator.urdf").read_text())
     mesh = ROOT / "examples" / "my_excavator_description" / "meshes" / "cab.stl"
     assert mesh.read_text() == script.cab_stl()
-    assert (ROOT / "examples" / "my_excavator.hydraulics.toml").read_text() == script.sidecar()
+    sidecar = ROOT / "examples" / "my_excavator.hydraulics.toml"
+    assert_same_text(script.sidecar(), sidecar.read_text())

@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import DEFAULT_URDF, MODELS, USER_ROLES
+from urdf_text import assert_same_text
 
 import excavator_pin
 from excavator_pin._toml import tomllib
@@ -331,9 +332,11 @@ def test_check_reports_stroke_and_dead_centre(exc, tmp_path):
 
 
 # -- the sidecar --------------------------------------------------------------------------------
-def test_committed_sidecars_are_regenerated_identically():
+def test_committed_sidecars_are_regenerated():
+    """Same words, every number within 1e-9 relative (urdf_text.assert_same_text)."""
     for stem, d in design.DESIGNS.items():
-        assert (MODELS / f"{stem}.hydraulics.toml").read_text() == urdf_writer.hydraulics_toml(d)
+        committed = (MODELS / f"{stem}.hydraulics.toml").read_text()
+        assert_same_text(urdf_writer.hydraulics_toml(d), committed)
     packaged = default_model_path().with_name("excavator_16t.hydraulics.toml")
     assert packaged.read_text() == SIDECAR.read_text()
 

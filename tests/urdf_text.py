@@ -51,3 +51,13 @@ def assert_same_urdf(actual: str, expected: str, tol: float = ABS_TOL) -> None:
     ra = ElementTree.fromstring(actual, parser=parser)
     parser = ElementTree.XMLParser(target=ElementTree.TreeBuilder(insert_comments=False))
     _walk(ra, ElementTree.fromstring(expected, parser=parser), "", tol)
+
+
+def assert_same_text(actual: str, expected: str, tol: float = ABS_TOL) -> None:
+    """Any generated text (a TOML sidecar): identical once every number is taken out, and every
+    number within ``tol`` (relative to it above 1, absolute below) of the committed one."""
+    skeleton_a, skeleton_e = _NUMBER.sub("#", actual), _NUMBER.sub("#", expected)
+    assert skeleton_a == skeleton_e, "the texts differ in more than their numbers"
+    for x, y in zip(_NUMBER.finditer(actual), _NUMBER.finditer(expected), strict=True):
+        a, e = float(x.group(0)), float(y.group(0))
+        assert abs(a - e) <= tol * max(1.0, abs(e)), f"{x.group(0)} != {y.group(0)}"
