@@ -3,18 +3,28 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
+# The versions CI tested, for every Python >= 3.10 (uv's universal resolution; `make lock`
+# refreshes it). LOCK= (empty) installs the newest releases pyproject.toml allows instead.
+LOCK ?= requirements.lock
+PIP_VERSIONS = $(if $(LOCK),--constraint $(LOCK),--upgrade --upgrade-strategy eager)
 
-.PHONY: demo test lint docs install install-test clean study
+.PHONY: demo test test-fast test-latest lint docs install install-test lock clean study
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
 install: $(PY)
-	$(PY) -m pip install --quiet -e .
+	$(PY) -m pip install --quiet $(PIP_VERSIONS) -e .
 
 install-test: $(PY)
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet $(PIP_VERSIONS) -e '.[test]'
+
+# requirements.lock anew from pyproject.toml's ranges: the newest releases that satisfy them
+lock: $(PY)
+	$(PY) -m pip install --quiet uv
+	$(VENV)/bin/uv pip compile pyproject.toml --extra test --universal --python-version 3.10 \
+	    --upgrade --custom-compile-command "make lock" --quiet -o requirements.lock
 
 demo: install
 	$(VENV)/bin/excavator-pin info models/excavator_16t.urdf
@@ -48,7 +58,12 @@ docs: install-test
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
 
 test: lint docs
-	$(PY) -m pytest
+	EXCAVATOR_PIN_LOCK=$(LOCK) $(PY) -m pytest
+
+# the whole suite on the newest releases pyproject.toml allows, in a venv of its own: a
+# dependency's new release that breaks the package shows here before a user meets it
+test-latest:
+	$(MAKE) test VENV=.venv-latest LOCK=
 
 clean:
-	rm -rf $(VENV) $(OUT) site *.egg-info
+	rm -rf $(VENV) .venv-latest $(OUT) site *.egg-info
