@@ -10,9 +10,9 @@ In one run, best of several repetitions each:
 - drives: cylinder, pump and stability states over the cycle (:func:`cycle_drives`) and their
   cycle.csv columns;
 - CSV: cycle.csv written by the old pandas writer (``to_csv(float_format="%.10g")``, 10
-  digits) and by the new one (:func:`~excavator_pin.cli.csvfile.write_csv`, every digit);
+  digits) and by the new one (:func:`~excavator_pin.pipeline.csvfile.write_csv`, every digit);
 - figures: the seven figures drawn one after the other, and shared as the command shares them
-  (:class:`~excavator_pin.cli.background.Background`: the drive figures and figure 2b in a
+  (:class:`~excavator_pin.pipeline.background.Background`: the drive figures and figure 2b in a
   forked child while this process draws figure 2 a, c, d);
 - total: the whole command, ``python -m excavator_pin simulate --out DIR``, wall clock and
   the CPU time (user + system) it used; the machine's load shows in the wall clock only.
@@ -93,8 +93,6 @@ def main(repeat: int = 5) -> None:
 
     import numpy as np
 
-    from excavator_pin.cli.background import Background
-    from excavator_pin.cli.csvfile import write_csv
     from excavator_pin.cli.simulate import CHILD_FIGURES
     from excavator_pin.cycle.dynamics import simulate
     from excavator_pin.cycle.figures import CYCLE_FIGURES, save_cycle_figures
@@ -108,6 +106,8 @@ def main(repeat: int = 5) -> None:
     )
     from excavator_pin.model.loader import load
     from excavator_pin.model.working_range import envelope
+    from excavator_pin.pipeline.background import Background
+    from excavator_pin.pipeline.csvfile import write_csv
 
     state = {}
 

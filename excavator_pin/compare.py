@@ -20,11 +20,14 @@ overlay the models' moments and powers over the cycle, their peaks and energies,
 working ranges with the task's targets. Every number comes from the cycle results
 (:class:`~excavator_pin.cycle.results.CycleSummary`); nothing is recomputed here.
 
-Given each model's hydraulics (:func:`drive_table`, ``save(..., hydraulics=...)``), the table
-gets :data:`DRIVE_COLUMNS` after those: the drives' peaks over the cycle from
-:func:`~excavator_pin.drives.cycle_drives.cycle_drives` (NaN for a model without hydraulics);
-and when a sidecar has a ``[system]`` or an ``[engine]``, :data:`ENERGY_COLUMNS` after those
-(:func:`energy_table`: shaft energy, fuel per cycle and per bank m³, for every model).
+Each model runs through the one cycle pipeline (:func:`excavator_pin.pipeline.run_cycle`) with
+its hydraulics (``run_models(..., hydraulics=...)``: each model's own sidecar by default).
+When a model has drives, the table gets :data:`DRIVE_COLUMNS` after those (:func:`drive_table`:
+the drives' peaks over the cycle and the verdict ``feasible``, the same as summary.json's; NaN
+for a model without hydraulics); and when a model's sidecar asks for the energy audit (a
+non-ideal ``[system]`` or an ``[engine]``, :func:`~excavator_pin.pipeline.wants_energy`),
+:data:`ENERGY_COLUMNS` after those (:func:`energy_table`: shaft energy, fuel per cycle and per
+bank m³, for every model).
 """
 
 from __future__ import annotations
@@ -36,14 +39,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .compare_figures import figures
-from .cycle.dynamics import simulate
 from .cycle.results import CycleResult
 from .cycle.task import Task
 from .cycle.task_file import load_task
+from .drives.source import SIDECAR, HydraulicsSource
 from .errors import ExcavatorModelError, TaskError, UnreachableError
 from .model import working_range
 from .model.excavator import JOINT_ROLES, Excavator
 from .model.loader import load
+from .pipeline import CycleRun, run_cycle
 
 if TYPE_CHECKING:  # imported where used: pandas and matplotlib are slow to import
     import pandas as pd
@@ -91,10 +95,12 @@ DRIVE_COLUMNS = (
     "pump_energy_J",
     "stability_margin_min_m",
     "hydraulics",
+    "feasible",
 )
-#: the columns the energy audit adds after :data:`DRIVE_COLUMNS` when a model's sidecar has a
-#: ``[system]`` or an ``[engine]`` (per model: the pumps' shaft energy per cycle [J], the fuel
-#: per cycle [g] and per bank m³ [L]; NaN without hydraulics, fuel NaN without an engine)
+#: the columns the energy audit adds after :data:`DRIVE_COLUMNS` when a model's sidecar asks for
+#: the audit (a non-ideal ``[system]`` or an ``[engine]``; per model: the pumps' shaft energy
+#: per cycle [J], the fuel per cycle [g] and per bank m³ [L]; NaN without hydraulics, fuel NaN
+#: without an engine)
 ENERGY_COLUMNS = ("energy_shaft_J", "fuel_per_cycle_g", "fuel_per_m3_L")
 _ENVELOPE_KEYS = (
     "max_reach_ground_m",
@@ -109,7 +115,8 @@ class ModelRun:
     """One model's run of the task: its cycle ``result``, or why there is none.
 
     ``status`` is "ok" or "unreachable" (``result`` None, ``message`` the reason: which
-    target, how far out of reach); ``envelope`` the working range in the digging plane.
+    target, how far out of reach); ``envelope`` the working range in the digging plane;
+    ``cycle`` the whole pipeline's run (drives, verdict, energy; None when unreachable).
     """
 
     label: str
@@ -119,6 +126,7 @@ class ModelRun:
     status: str
     message: str
     envelope: working_range.Envelope
+    cycle: CycleRun | None = None
 
     @property
     def reachable(self) -> bool:
@@ -150,16 +158,20 @@ def run_models(
     task: Task | str | Path | None = None,
     *,
     fit: bool = False,
+    hydraulics: HydraulicsSource | Sequence[HydraulicsSource] = SIDECAR,
 ) -> list[ModelRun]:
-    """Simulate the same ``task`` (None: the default cycle) on every model.
+    """Run the same ``task`` (None: the default cycle) on every model, each through the cycle
+    pipeline (:func:`~excavator_pin.pipeline.run_cycle`).
 
     ``models`` maps a label to a URDF path (loaded with the default roles) or to a loaded
     :class:`~excavator_pin.model.excavator.Excavator` (load it yourself to give it its roles).
-    A model that cannot reach the task's targets is kept, with status "unreachable" and a
-    message naming the target and its nearest feasible value; with ``fit`` the task is fitted
-    to each model first (:func:`~excavator_pin.cycle.fit.fit_task`; the run's ``task``).
+    ``hydraulics``: one choice for every model (:mod:`excavator_pin.drives.source`; default
+    each model's own sidecar) or one per model. A model that cannot reach the task's targets
+    is kept, with status "unreachable" and a message naming the target and its nearest
+    feasible value; with ``fit`` the task is fitted to each model first
+    (:func:`~excavator_pin.cycle.fit.fit_task`; the run's ``task``, its changes in
+    ``cycle.fitted``).
     """
-    from .cycle.fit import fit_task
     from .cycle.portable import resolve
 
     if not isinstance(models, Mapping) or not models:
@@ -167,33 +179,37 @@ def run_models(
             "compare needs a mapping of at least one label → URDF path "
             f"or Excavator, got {models!r}"
         )
+    if isinstance(hydraulics, (str, Path)) or not isinstance(hydraulics, Sequence):
+        hydraulics = [hydraulics] * len(models)
+    if len(hydraulics) != len(models):
+        raise ExcavatorModelError(
+            f"give one hydraulics per model: {len(models)} models, {len(hydraulics)} given"
+        )
     task = _task(task)
     runs = []
-    for label, model in models.items():
+    for (label, model), hyd in zip(models.items(), hydraulics, strict=True):
         exc = _excavator(str(label), model)
         env = working_range.envelope(exc, task.dig.swing)
-        task_m = task
+        cycle, status, message = None, "ok", ""
         try:
-            # the task as run on this model (dig.radius_fraction resolved)
-            task_m = fit_task(exc, task)[0] if fit else resolve(exc, task)
-            result, status, message = simulate(exc, task_m), "ok", ""
-        except UnreachableError as err:
-            result, status, message = None, "unreachable", str(err)
-            try:
-                near = () if fit else fit_task(exc, task_m)[1]
+            cycle = run_cycle(exc, task, hydraulics=hyd, fit_task=fit)
+            task_m = cycle.task
+        except UnreachableError as err:  # the message names the nearest feasible target
+            status, message = "unreachable", str(err)
+            try:  # the task as it was to run on this model (dig.radius_fraction resolved)
+                task_m = resolve(exc, task)
             except UnreachableError:
-                near = ()
-            if near:
-                message += f"; nearest feasible: {'; '.join(near)} (--fit-task uses it)"
+                task_m = task
         runs.append(
             ModelRun(
                 label=str(label),
                 excavator=exc,
                 task=task_m,
-                result=result,
+                result=cycle.result if cycle is not None else None,
                 status=status,
                 message=message,
                 envelope=env,
+                cycle=cycle,
             )
         )
     return runs
@@ -255,26 +271,22 @@ def table(runs: list[ModelRun]) -> pd.DataFrame:
     return df.astype({"reachable": bool})
 
 
-def drive_table(runs: list[ModelRun], hydraulics: Sequence) -> pd.DataFrame:
-    """:data:`DRIVE_COLUMNS` for the rows of ``table(runs)``: ``hydraulics`` one
-    :class:`~excavator_pin.drives.hydraulics.Hydraulics` or None per run (NaN for None or an
-    unreachable task)."""
+def _drives(run: ModelRun):
+    return run.cycle.drives if run.cycle is not None else None
+
+
+def drive_table(runs: list[ModelRun]) -> pd.DataFrame:
+    """:data:`DRIVE_COLUMNS` for the rows of ``table(runs)`` from each run's drives (NaN for a
+    model without hydraulics or an unreachable task); ``feasible`` is the run's verdict."""
     import pandas as pd
 
-    from .drives.cycle_drives import cycle_drives
-
-    if len(hydraulics) != len(runs):
-        raise ExcavatorModelError(
-            f"give one hydraulics (or None) per model: {len(runs)} models, {len(hydraulics)} given"
-        )
     rows = []
-    for run, hyd in zip(runs, hydraulics, strict=True):
-        drives = None
-        if hyd is not None and run.result is not None:
-            drives = cycle_drives(run.excavator, run.result, hyd)
+    for run in runs:
+        drives = _drives(run)
         for role in JOINT_ROLES:
-            row = dict.fromkeys(DRIVE_COLUMNS, math.nan)
-            row["hydraulics"] = hyd.source if hyd is not None else ""
+            row: dict[str, object] = dict.fromkeys(DRIVE_COLUMNS, math.nan)
+            row["hydraulics"] = drives.hydraulics.source if drives is not None else ""
+            row["feasible"] = run.cycle.feasible if drives is not None else None
             if drives is not None:
                 d = drives.states.summary(drives.t)
                 if role == "swing":
@@ -289,25 +301,16 @@ def drive_table(runs: list[ModelRun], hydraulics: Sequence) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=list(DRIVE_COLUMNS))
 
 
-def has_energy(hyd) -> bool:
-    """Whether a model's hydraulics ask for the energy audit ([system] or [engine])."""
-    return hyd is not None and (hyd.system is not None or hyd.engine is not None)
-
-
-def energy_table(runs: list[ModelRun], hydraulics: Sequence) -> pd.DataFrame:
-    """:data:`ENERGY_COLUMNS` for the rows of ``table(runs)`` from each model's energy audit
-    (:func:`~excavator_pin.energy.balance.energy_audit`; the ideal bound for a sidecar without
-    ``[system]``)."""
+def energy_table(runs: list[ModelRun]) -> pd.DataFrame:
+    """:data:`ENERGY_COLUMNS` for the rows of ``table(runs)`` from each run's energy audit
+    (NaN where a model has none)."""
     import pandas as pd
 
-    from .drives.cycle_drives import cycle_drives
-    from .energy.balance import energy_audit
-
     rows = []
-    for run, hyd in zip(runs, hydraulics, strict=True):
+    for run in runs:
         row = dict.fromkeys(ENERGY_COLUMNS, math.nan)
-        if hyd is not None and run.result is not None:
-            f = energy_audit(run.result, cycle_drives(run.excavator, run.result, hyd)).figures
+        if run.cycle is not None and run.cycle.audit is not None:
+            f = run.cycle.audit.figures
             row["energy_shaft_J"] = f["pump_shaft_J"]
             row["fuel_per_cycle_g"] = f.get("fuel_per_cycle_g", math.nan)
             per_m3 = f.get("fuel_per_m3_L")
@@ -329,20 +332,20 @@ def compare(
 
 
 # -- figures ---------------------------------------------------------------------------------
-def save(runs: list[ModelRun], out: str | Path, hydraulics: Sequence | None = None) -> list[Path]:
-    """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths. With
-    ``hydraulics`` (one Hydraulics or None per run, not all None) compare.csv gets
-    :data:`DRIVE_COLUMNS` too (:func:`drive_table`)."""
+def save(runs: list[ModelRun], out: str | Path) -> list[Path]:
+    """Write ``out/compare.csv`` and ``out/figures/*.png``; returns the paths. compare.csv gets
+    :data:`DRIVE_COLUMNS` when a model has drives and :data:`ENERGY_COLUMNS` when one has the
+    energy audit (:func:`drive_table`, :func:`energy_table`)."""
     import pandas as pd
 
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     path = out / "compare.csv"
     df = table(runs)
-    if hydraulics is not None and any(h is not None for h in hydraulics):
-        df = pd.concat([df, drive_table(runs, hydraulics)], axis=1)
-        if any(has_energy(h) for h in hydraulics):
-            df = pd.concat([df, energy_table(runs, hydraulics)], axis=1)
+    if any(_drives(r) is not None for r in runs):
+        df = pd.concat([df, drive_table(runs)], axis=1)
+        if any(r.cycle is not None and r.cycle.audit is not None for r in runs):
+            df = pd.concat([df, energy_table(runs)], axis=1)
     df.to_csv(path, index=False)
     written = [path]
     for stem, fig in figures(runs).items():

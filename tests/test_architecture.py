@@ -24,14 +24,26 @@ SHARED = {
 }  # used by every layer
 #: subpackage → the parts of the package it may import (besides itself and SHARED)
 ALLOWED = {
+    "output": set(),
     "model": set(),
     "cycle": {"model"},
     "workspace": {"model"},
     "drives": {"model", "cycle", "workspace"},
     "energy": {"model", "cycle", "drives"},
     "viewer": {"model", "cycle", "workspace", "drives", "energy"},
+    # the cycle pipeline: every stage of a cycle in one place, its files
+    "pipeline": {"model", "cycle", "workspace", "drives", "energy", "output"},
     # a pipeline above the top-level ones: many machines and tasks through simulate/compare
-    "study": {"model", "cycle", "workspace", "drives", "energy", "simulation", "compare"},
+    "study": {
+        "model",
+        "cycle",
+        "workspace",
+        "drives",
+        "energy",
+        "pipeline",
+        "simulation",
+        "compare",
+    },
 }
 #: the longest a module may be [lines]: "about 400"
 MAX_LINES = 420

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from excavator_pin.cli.background import Background, can_fork
+from excavator_pin.pipeline.background import Background, can_fork
 
 
 def test_value_comes_back_from_the_child(tmp_path):

@@ -1,5 +1,5 @@
 """An output folder holds one complete run, and only the tool's files are its business
-(excavator_pin.cli.outputs): killed at every rename of the commit, failing at every rename,
+(excavator_pin.output.commit): killed at every rename of the commit, failing at every rename,
 a second run at the same time, SIGTERM and SIGINT mid-run, a user's files in --out/figures/."""
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ import pytest
 from conftest import DEFAULT_URDF, REPO
 
 from excavator_pin import __version__
-from excavator_pin.cli import main, outputs
-from excavator_pin.cli.outputs import FAULT_ENV, JOURNAL, LOCK, MANIFEST, PREFIX, output_dir
+from excavator_pin.cli import main
+from excavator_pin.output import commit as outputs
+from excavator_pin.output.commit import FAULT_ENV, JOURNAL, LOCK, MANIFEST, PREFIX, output_dir
 
 OLD = ["sweep", str(DEFAULT_URDF), "--resolution", "5"]  # poses and the stability map too
 NEW = ["sweep", str(DEFAULT_URDF), "--resolution", "4", "--no-poses"]

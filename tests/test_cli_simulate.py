@@ -200,7 +200,7 @@ def test_cycle_csv_keeps_every_digit_and_the_header(default_run):
 
 
 def test_write_csv_round_trips_awkward_floats(tmp_path):
-    from excavator_pin.cli.csvfile import write_csv
+    from excavator_pin.pipeline.csvfile import write_csv
 
     rng = np.random.default_rng(7)
     wide = rng.standard_normal(5000) * 10.0 ** rng.integers(-300, 300, 5000)

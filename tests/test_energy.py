@@ -216,12 +216,12 @@ def test_compare_gains_the_energy_columns(exc, base, tmp_path):
 
     from excavator_pin.compare import DRIVE_COLUMNS, ENERGY_COLUMNS, run_models, save
 
-    runs = run_models({"ls": exc, "dc": exc})
     hyds = [
         hydraulics_from_mapping(exc, dict(base, system={"architecture": a}, engine=ENGINE))
         for a in ("load_sensing", "displacement_controlled")
     ]
-    save(runs, tmp_path, hyds)
+    runs = run_models({"ls": exc, "dc": exc}, hydraulics=hyds)
+    save(runs, tmp_path)
     df = pd.read_csv(tmp_path / "compare.csv")
     cols = list(df.columns)
     assert cols[-len(ENERGY_COLUMNS) :] == list(ENERGY_COLUMNS)

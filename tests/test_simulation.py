@@ -55,12 +55,31 @@ def test_columns_are_the_contract_then_the_drives(exc, result):
 
 
 def test_hydraulics_none_is_the_cycle_alone(exc, result):
-    for off in (None, "none"):
-        bare = ep.simulate(exc, hydraulics=off)
-        assert dict(bare.extra_columns) == {}
-        assert list(bare.to_dataframe().columns) == list(CYCLE_COLUMNS)
-        np.testing.assert_array_equal(bare.M_dynamic, result.M_dynamic)
+    bare = ep.simulate(exc, hydraulics="none")
+    assert dict(bare.extra_columns) == {}
+    assert list(bare.to_dataframe().columns) == list(CYCLE_COLUMNS)
+    np.testing.assert_array_equal(bare.M_dynamic, result.M_dynamic)
     assert dict(simulate_cycle(exc).extra_columns) == {}
+
+
+def test_hydraulics_none_object_is_refused_everywhere(exc):
+    """Issue 19, defect 5: ``hydraulics=None`` meant "none" in simulate() and "the sidecar" in
+    cycle_drives and retime; now every function that takes hydraulics refuses it, naming the
+    words it takes, and "sidecar" is the default of all of them."""
+    from excavator_pin.drives.cycle_drives import cycle_drives
+    from excavator_pin.pipeline import run_cycle
+
+    calls = (
+        lambda: ep.simulate(exc, hydraulics=None),
+        lambda: run_cycle(exc, hydraulics=None),
+        lambda: cycle_drives(exc, simulate_cycle(exc), None),
+        lambda: ep.retime(exc, None, None),
+    )
+    for call in calls:
+        with pytest.raises(ep.HydraulicsError, match=r"hydraulics = None; valid: 'sidecar'"):
+            call()
+    drives = cycle_drives(exc, simulate_cycle(exc))  # the default: the URDF's sidecar
+    assert drives is not None and drives.hydraulics.source.endswith("excavator_16t.hydraulics.toml")
 
 
 def test_hydraulics_from_a_path_or_an_object(exc, result, tmp_path):

@@ -105,7 +105,7 @@ def test_cycle_swing_at_its_relief_moments(exc, tmp_path):
 def test_without_a_sidecar_the_key_is_named(exc, tmp_path, capsys):
     path = _task(tmp_path, _limited(DEFAULT))
     with pytest.raises(TaskError, match=r"phases\.transfer\.swing\.profile = 'torque_limited'"):
-        ep.simulate(exc, path, hydraulics=None)
+        ep.simulate(exc, path, hydraulics="none")
     out = tmp_path / "out"
     assert main(["simulate", "--task", str(path), "--hydraulics", "none", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -2,7 +2,8 @@
 
 Every sub-command module has ``register(subparsers)``. Errors of the package (bad input) print
 one line ``error: …`` on stderr and exit 2; output folders are locked, staged and committed
-whole, holding only the tool's own files (:mod:`.outputs`: :func:`check_out`, :func:`output_dir`);
+whole, holding only the tool's own files (:mod:`excavator_pin.output.commit`:
+:func:`check_out`, :func:`output_dir`);
 SIGTERM and SIGINT end a run with 143 and 130, leaving nothing temporary.
 """
 
@@ -22,8 +23,9 @@ from .._interrupt import restore as restore_interrupt
 from ..errors import ExcavatorModelWarning, ExcavatorPinError
 from ..model.excavator import DEFAULT_ROLES, Excavator
 from ..model.loader import load
-from . import outputs, signals
-from .outputs import check_out, output_dir
+from ..output import commit as outputs
+from ..output import signals
+from ..output.commit import check_out, output_dir
 
 __all__ = ["CliError", "build_parser", "check_out", "main", "output_dir"]
 
@@ -143,6 +145,8 @@ def add_out_arg(parser: argparse.ArgumentParser, command: str, contents: str) ->
 
 
 #: ``--hydraulics none`` switches the drives off
+#: ``--hydraulics none``: the word of :data:`excavator_pin.drives.source.NO_HYDRAULICS`, spelt
+#: here so that building the parser imports no drives (tests/test_cli_options.py checks both)
 NO_HYDRAULICS = "none"
 
 
@@ -168,7 +172,7 @@ def hydraulics_of(exc: Excavator, choice: str | None, option: str = "--hydraulic
     """The :class:`~excavator_pin.drives.hydraulics.Hydraulics` that ``--hydraulics`` chose
     for ``exc``: None for ``none`` or when the default sidecar does not exist; a bad sidecar
     (missing file given, invalid TOML or values) raises."""
-    from ..simulation import resolve_hydraulics
+    from ..drives.source import resolve_hydraulics
 
     if choice is None:
         return resolve_hydraulics(exc, "sidecar")
@@ -219,13 +223,6 @@ def load_model(args: argparse.Namespace) -> Excavator:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     args.model_warnings = check_masses(exc, getattr(args, "strict", False), loaded)
     return exc
-
-
-def write_expanded(exc: Excavator, folder: Path) -> None:
-    """The expanded URDF of a ``.xacro`` model copied into ``folder`` (nothing for a URDF), so
-    every result can be reproduced from files."""
-    if exc.source is not None:
-        (folder / exc.path.name).write_bytes(exc.path.read_bytes())
 
 
 def check_masses(exc: Excavator, strict: bool = False, loaded: Sequence[str] = ()) -> list[str]:

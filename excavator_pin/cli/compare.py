@@ -14,6 +14,7 @@ from pathlib import Path
 from ..model.excavator import DEFAULT_ROLES
 from ..model.loader import load
 from . import (
+    NO_HYDRAULICS,
     CliError,
     add_hydraulics_arg,
     add_out_arg,
@@ -114,20 +115,21 @@ def run(args) -> int:
     for exc in models.values():
         check_masses(exc)
     # each model's own sidecar by default, or one file for all, or none
-    hydraulics = [hydraulics_of(exc, args.hydraulics) for exc in models.values()]
+    hydraulics = [hydraulics_of(exc, args.hydraulics) or NO_HYDRAULICS for exc in models.values()]
     fit = getattr(args, "fit_task", False)
-    runs = run_models(models, args.task, fit=fit) if fit else run_models(models, args.task)
+    runs = run_models(models, args.task, fit=fit, hydraulics=hydraulics)
+    for run_ in runs:
+        for change in (run_.cycle.fitted or ()) if run_.cycle is not None else ():
+            print(f"fit-task [{run_.label}]: {change}")
     df = table(runs)
     with output_dir(args.out, ("compare.csv", "figures")) as tmp:
-        save(runs, tmp, hydraulics)
+        save(runs, tmp)
         if fit:
-            from .fitting import write_fitted
+            from ..pipeline.save import write_fitted
 
             for run_ in runs:
-                if run_.reachable:
-                    write_fitted(
-                        tmp, run_.task, run_.excavator, (), f"fitted_task_{run_.label}.toml"
-                    )
+                if run_.cycle is not None:
+                    write_fitted(tmp, run_.cycle, f"fitted_task_{run_.label}.toml")
     out = Path(args.out)
     print(f"wrote {out / 'compare.csv'} and {out / 'figures'}/")
     show = df[

@@ -11,6 +11,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+from ..model.working_range import envelope
 from . import (
     NO_HYDRAULICS,
     add_hydraulics_arg,
@@ -51,40 +52,40 @@ def run(args) -> int:
     exc = load_model(args)
     hyd = hydraulics_of(exc, args.hydraulics)
 
-    from ..cycle.figures import save_cycle_figures
-    from ..cycle.joint_trajectory import compare_characters
     from ..cycle.task_file import load_task
-    from ..drives.cycle_drives import drive_summary, save_cycle_drive_figures
-    from ..drives.limits import check_limits, swing_torques
-    from ..model.working_range import envelope
-    from ..simulation import simulate_with_drives
+    from ..drives.cycle_drives import drive_summary
+    from ..drives.limits import verdict_line
+    from ..drives.source import SIDECAR
+    from ..pipeline import run_cycle
+    from ..pipeline.save import cycle_figures
     from ..viewer.report import write_report
     from .rate import rating_figures, ratings
 
     task = load_task(args.task)
-    result, drives = simulate_with_drives(exc, task, hydraulics=hyd)
-    env = envelope(exc, task.dig.swing)
+    off = args.hydraulics == NO_HYDRAULICS
+    run_ = run_cycle(exc, task, hydraulics=hyd or (NO_HYDRAULICS if off else SIDECAR))
+    result, drives = run_.result, run_.drives
     notes = list(result.summary.warnings)
     if hyd is None:
         notes.append(
             "drives and ratings left out: --hydraulics none"
-            if args.hydraulics == NO_HYDRAULICS
+            if off
             else drive_summary(exc, None)["drives_note"]
         )
     else:
         notes += [f"hydraulics check: {m}" for m in hyd.check(exc)]
-        notes += [f"drive limits: {m}" for m in check_limits(exc, drives, result.dq).warnings()]
+        notes += [f"drive limits: {m}" for m in run_.limits.warnings()]
+        notes.append(verdict_line(run_.limits))
     name = exc.model.name or (exc.path.stem if exc.path else "excavator")
     with tempfile.TemporaryDirectory(prefix="excavator-pin-report-") as figdir:
-        chars = compare_characters(exc, task, swing_torque=swing_torques(hyd))
-        paths = save_cycle_figures(result, figdir, env, chars)
-        paths += save_cycle_drive_figures(exc, drives, figdir)
+        paths = cycle_figures(run_, figdir)
         rated = ratings(exc, hyd) if hyd is not None else None
         if rated is not None:
             for fname, fig in rating_figures(exc, rated, name).items():
                 fig.savefig(Path(figdir) / fname, dpi=120)
                 paths.append(Path(figdir) / fname)
         figures = {p.name: p.read_bytes() for p in paths}
+    env = envelope(exc, task.dig.swing)
     scene = None
     if not args.no_viewer:
         from ..viewer import Viewer

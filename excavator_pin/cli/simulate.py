@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import threading
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from .._json import dumps as dumps_json
 from ..cycle.dynamics import METHODS
-from ..cycle.joint_trajectory import compare_characters
-from ..cycle.results import CycleResult
 from ..cycle.task_file import load_task
-from ..drives.limits import limits_summary, swing_torques
-from ..errors import TaskError
-from ..model.excavator import Excavator
-from ..model.working_range import envelope
+from ..drives.cycle_drives import drive_summary
+from ..drives.source import SIDECAR
+from ..errors import DriveLimitError, TaskError
+from ..pipeline import CYCLE_OUTPUTS, run_cycle, write
+from ..pipeline.summary import NO_HYDRAULICS_NOTE
 from . import (
     NO_HYDRAULICS,
     CliError,
@@ -25,20 +22,11 @@ from . import (
     hydraulics_of,
     load_model,
     output_dir,
-    write_expanded,
 )
-from .background import Background
-from .csvfile import write_csv
-from .drive_limits import check_drive_limits, print_limits
-from .fitting import add_fit_arg, explained, fitted, write_fitted
+from .drive_limits import print_limits
+from .fitting import add_fit_arg
 
-if TYPE_CHECKING:
-    from ..drives.cycle_drives import CycleDrives
-
-OUTPUTS = ("cycle.csv", "summary.json", "figures", "fitted_task.toml")
-#: drawn in the forked child with the drive figures (the rest of figure 2 and the files are
-#: done meanwhile in the command's own process: about 1 s of drawing on each side)
-CHILD_FIGURES = ("fig2b_speeds.png", "fig2b_characters.png")
+OUTPUTS = CYCLE_OUTPUTS
 
 
 def register(sub) -> None:
@@ -88,23 +76,6 @@ def _preload() -> None:
 
     from ..cycle import figures  # noqa: F401
     from ..drives import drive_figures  # noqa: F401
-
-
-def extra_summary(exc: Excavator, result: CycleResult, drives: CycleDrives | None) -> dict:
-    """Keys appended to summary.json after the cycle's own (the drives computed once in
-    :func:`run`, None without hydraulics)."""
-    from ..drives.cycle_drives import drive_summary
-
-    return drive_summary(exc, drives)
-
-
-def _energy_figure(exc: Excavator, audit, folder: Path) -> list[Path]:
-    """figures/energy.png, the Sankey of the energy audit (none without one)."""
-    if audit is None:
-        return []
-    from ..energy.figures import save_energy_figure
-
-    return [save_energy_figure(audit, folder, f"{exc.model.name}: ")]
 
 
 def _print_energy(audit) -> None:
@@ -175,84 +146,32 @@ def run(args) -> int:
     exc = load_model(args)
     hyd = hydraulics_of(exc, args.hydraulics)
     task = load_task(args.task)
-    if getattr(args, "slope", None) is not None:
-        task = task.replace(ground=parse_slope(args.slope))
-    changes = None
-    if getattr(args, "fit_task", False):
-        task, changes = fitted(exc, task)
-    from ..errors import UnreachableError
-    from ..simulation import simulate_with_energy
-
+    slope = parse_slope(args.slope) if getattr(args, "slope", None) is not None else None
+    if getattr(args, "retime", False) and hyd is None:
+        raise DriveLimitError(
+            "--retime needs the drives' limits: give a model with a hydraulic sidecar "
+            "or --hydraulics FILE"
+        )
     # matplotlib and pyarrow load in a thread while the cycle is computed; joined
-    # before the fork below, which needs a single thread
+    # before the outputs are written, whose figures are drawn in a forked child
     preload = threading.Thread(target=_preload, daemon=True)
     preload.start()
-    # the drives once, for the columns, the summary and the figures; cycle.csv is exactly
-    # result.to_dataframe() (the contract columns, then the drives')
-    try:
-        result, drives, audit = simulate_with_energy(
-            exc, task, hydraulics=hyd, method=getattr(args, "method", "fast")
-        )
-    except UnreachableError as err:
-        raise explained(exc, task, err) from None
-    result, drives, audit, limits, retimed = check_drive_limits(
-        exc, task, hyd, result, drives, audit, args
+    run_ = run_cycle(
+        exc,
+        task,
+        hydraulics=hyd or (NO_HYDRAULICS if args.hydraulics == NO_HYDRAULICS else SIDECAR),
+        method=getattr(args, "method", "fast"),
+        slope=slope,
+        fit_task=getattr(args, "fit_task", False),
+        retime=getattr(args, "retime", False),
+        strict=args.strict,
     )
-    env = envelope(exc, task.dig.swing)
+    for change in run_.fitted or ():
+        print(f"fit-task: {change}")
     preload.join()
-    from ..cycle.figures import CYCLE_FIGURES, save_cycle_figures
-    from ..drives.cycle_drives import save_cycle_drive_figures
-
     with output_dir(args.out, OUTPUTS) as tmp:
-        # the drive figures, the speed characters (computed there) and figure 2b drawn in a
-        # forked child while this process writes the files and draws figure 2 a, c, d
-        # (cli.background; about 1 s of drawing on each side, benchmarks/bench_cli.py)
-        def draw(names, characters=None):
-            return save_cycle_figures(result, tmp / "figures", env, characters, names=names)
-
-        def in_child():
-            chars = compare_characters(exc, task, swing_torque=swing_torques(hyd))
-            figures = draw(CHILD_FIGURES, chars)
-            figures += save_cycle_drive_figures(exc, drives, tmp / "figures")
-            return figures + _energy_figure(exc, audit, tmp / "figures")
-
-        with Background(in_child) as bg:
-            write_csv(tmp / "cycle.csv", result.columns())
-            if changes is not None:
-                write_fitted(tmp, task, exc, changes)
-            write_expanded(exc, tmp)
-            summary = {
-                "model": str(exc.path),
-                "task": task.source,
-                "task_name": task.name,
-                "method": getattr(args, "method", "fast"),
-                "ground_deg": {"pitch": task.ground.pitch_deg, "roll": task.ground.roll_deg},
-                "joints": dict(
-                    zip(("swing", "boom", "arm", "bucket"), exc.joint_names, strict=True)
-                ),
-                **result.summary.to_dict(),
-                **extra_summary(exc, result, drives),
-                **limits_summary(limits),
-                "model_warnings": list(getattr(args, "model_warnings", [])),
-            }
-            if audit is not None:  # a sidecar with [system] or [engine] (issue 11)
-                summary["energy"] = audit.summary()
-            if retimed is not None:
-                summary["retime"] = retimed.summary()
-            if args.hydraulics == NO_HYDRAULICS:
-                summary["drives_note"] = (
-                    f"--hydraulics {NO_HYDRAULICS}: no cylinder, pump or stability outputs"
-                )
-            (tmp / "summary.json").write_text(
-                dumps_json(summary, indent=2, ensure_ascii=False) + "\n",
-                encoding="utf-8",
-            )
-            here = draw([n for n in CYCLE_FIGURES if n not in CHILD_FIGURES])
-            if retimed is not None:
-                from ..drives.retime_figures import save_retime_figure
-
-                here += save_retime_figure(retimed, exc, tmp / "figures")
-            figures = here + bg.result()
+        figures = write(run_, tmp, model_warnings=getattr(args, "model_warnings", []))
+    result, task, audit = run_.result, run_.task, run_.audit
     out = Path(args.out)
     s = result.summary
     print(
@@ -284,9 +203,11 @@ def run(args) -> int:
         _print_energy(audit)
     for w in s.warnings:
         print(f"warning: {w}")
-    print_limits(limits, retimed)
-    if summary.get("drives_note"):
-        print(f"note: {summary['drives_note']}")
+    print_limits(run_.limits, run_.retimed)
+    if run_.hydraulics_off:
+        print(f"note: {NO_HYDRAULICS_NOTE}")
+    elif run_.drives is None:
+        print(f"note: {drive_summary(exc, None)['drives_note']}")
     print(
         f"results: {out / 'cycle.csv'}, {out / 'summary.json'}, "
         f"{out / 'figures'}/ ({len(figures)} figures)"

@@ -3,7 +3,7 @@ summary.json, figures/.
 
 Each finished variant × task is kept at once in the cache (default ``DIR/.study-cache``, not
 one of the run's committed files, so an interrupted run leaves it for the next), and the files
-are committed whole at the end (:func:`~.outputs.output_dir`).
+are committed whole at the end (:func:`~excavator_pin.output.commit.output_dir`).
 """
 
 from __future__ import annotations

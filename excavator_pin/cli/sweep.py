@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from ..drives.stability_map import DEFAULT_MAP_CELL, SIDECAR, add_sweep_stability
+from ..drives.source import NO_HYDRAULICS, SIDECAR
+from ..drives.stability_map import DEFAULT_MAP_CELL, add_sweep_stability
 from ..model.excavator import JOINT_ROLES
 from ..workspace.grid import MAX_SWING_ANGLES
 from ..workspace.loads import DIGGING_JOINTS, DiggingForce, WorldWrench
@@ -174,6 +175,7 @@ def run(args) -> int:
         which = [r for r, s in zip(JOINT_ROLES, exc.speed_sources, strict=True) if s != "urdf"]
         print(f"note: nominal speed of {', '.join(which)}: the class default (give --speeds)")
     hyd = SIDECAR if args.hydraulics is None else hydraulics_of(exc, args.hydraulics)
+    hyd = NO_HYDRAULICS if hyd is None else hyd  # --hydraulics none
     result = sweep(
         exc,
         **({} if speeds is None else {"speeds": speeds}),
@@ -190,7 +192,7 @@ def run(args) -> int:
     with output_dir(args.out, OUTPUTS) as tmp:
         result.save(tmp, poses=not args.no_poses)
         _add_model_warnings(tmp / "summary.json", getattr(args, "model_warnings", []))
-        from . import write_expanded
+        from ..pipeline.save import write_expanded
 
         write_expanded(exc, tmp)
         save_moment_maps(result, tmp / "figures")

@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import ViewerError
+from ..output.paths import HTML_TMP_EXTRA, check_name_lengths
 from . import CliError, add_model_args, load_model
-from .paths import HTML_TMP_EXTRA, check_name_lengths
 
 if TYPE_CHECKING:  # meshcat is slow to import: only when the command runs
     from ..viewer import Viewer

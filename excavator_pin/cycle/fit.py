@@ -30,18 +30,21 @@ from .joint_trajectory import DEFAULT_CHARACTERS, trajectory
 from .soil import KEYS as SOIL_KEYS
 from .task import DEFAULT_BUCKET_MARGIN, Task
 
-__all__ = ["fit_task", "task_toml"]
+__all__ = ["fit_task", "nearest_feasible", "task_toml"]
 
 
-def fit_task(exc: Excavator, task: Task, rounds: int = 8) -> tuple[Task, tuple[str, ...]]:
+def fit_task(
+    exc: Excavator, task: Task, rounds: int = 8, *, swing_torque=None
+) -> tuple[Task, tuple[str, ...]]:
     """The task moved target by target until it runs on ``exc``, and the changes made
     (``"dig.depth_m: 0.3 → 0.256"``); raises the last :class:`UnreachableError` when a target
-    has no feasible neighbour."""
+    has no feasible neighbour. ``swing_torque``: the swing motor's moments at relief, which a
+    ``"torque_limited"`` swing needs (:func:`~.joint_trajectory.trajectory`)."""
     task = portable.resolve(exc, task)
     changes: list[str] = []
     for _ in range(rounds):
         try:
-            _runs(exc, task)
+            _runs(exc, task, swing_torque)
             return task, tuple(changes)
         except UnreachableError as err:
             fitted = propose(exc, task, err)
@@ -53,16 +56,30 @@ def fit_task(exc: Excavator, task: Task, rounds: int = 8) -> tuple[Task, tuple[s
                 first = changes.pop().split(": ", 1)[1].split(" → ")[0]
                 change = f"{key}: {first} → {change.split(' → ')[-1]}"
             changes.append(change)
-    _runs(exc, task)
+    _runs(exc, task, swing_torque)
     return task, tuple(changes)
 
 
-def _runs(exc: Excavator, task: Task) -> None:
+def nearest_feasible(
+    exc: Excavator, task: Task, err: UnreachableError, *, swing_torque=None
+) -> UnreachableError:
+    """``err`` with the nearest feasible change of the failing target appended (what
+    :func:`fit_task` would change; ``err`` itself when nothing would make the task run)."""
+    try:
+        _, changes = fit_task(exc, task, swing_torque=swing_torque)
+    except UnreachableError:
+        changes = ()
+    if not changes:
+        return err
+    return UnreachableError(f"{err}; nearest feasible: {'; '.join(changes)} (--fit-task uses it)")
+
+
+def _runs(exc: Excavator, task: Task, swing_torque=None) -> None:
     """Raise when the task, or it under one of simulate's speed characters (figure 2b, which
     move the cut's path a little), cannot be reached."""
-    trajectory(exc, task)
+    trajectory(exc, task, swing_torque=swing_torque)
     for c in DEFAULT_CHARACTERS:
-        trajectory(exc, task.with_character(c.profile, c.accel, c.decel))
+        trajectory(exc, task.with_character(c.profile, c.accel, c.decel), swing_torque=swing_torque)
 
 
 def propose(exc: Excavator, task: Task, err: UnreachableError) -> tuple[Task, str] | None:

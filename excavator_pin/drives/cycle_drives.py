@@ -19,7 +19,8 @@ import numpy as np
 
 from ..model.excavator import Excavator
 from .hydraulics import DriveStates, Hydraulics, drive_states
-from .sidecar import load_hydraulics, sidecar_path
+from .sidecar import sidecar_path
+from .source import HydraulicsSource, resolve_hydraulics, sidecar_hydraulics
 from .stability import StabilityResult, stability
 
 __all__ = [
@@ -32,13 +33,6 @@ __all__ = [
     "save_cycle_drive_figures",
     "sidecar_hydraulics",
 ]
-
-
-def sidecar_hydraulics(exc: Excavator) -> Hydraulics | None:
-    """The model's hydraulics, or None when it has no sidecar (a bad sidecar still raises)."""
-    if exc.path is None or not sidecar_path(exc.path).is_file():
-        return None
-    return load_hydraulics(exc)
 
 
 @dataclass(frozen=True)
@@ -85,9 +79,10 @@ def _gravity(exc: Excavator, result) -> np.ndarray | None:
     return None if ground.level else machine_gravity(ground, exc.model.gravity.linear)
 
 
-def cycle_drives(exc: Excavator, result, hyd: Hydraulics | None = None) -> CycleDrives | None:
-    """Drives and stability of a simulated cycle (None when the model has no sidecar)."""
-    hyd = hyd or sidecar_hydraulics(exc)
+def cycle_drives(exc: Excavator, result, hyd: HydraulicsSource = "sidecar") -> CycleDrives | None:
+    """Drives and stability of a simulated cycle; ``hyd`` as everywhere (:mod:`.source`: the
+    URDF's sidecar by default); None without hydraulics (``"none"``, or no sidecar)."""
+    hyd = resolve_hydraulics(exc, hyd)
     if hyd is None:
         return None
     states = drive_states(exc, hyd, result.q, result.dq, result.M_dynamic)

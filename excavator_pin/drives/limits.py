@@ -15,10 +15,12 @@ limit of the machine, as a *use*: the sample's demand as a fraction of what the 
   relief: Δp = 2π|M|·η_m/(V·i));
 - ``flow`` (pump): the flow all actuators take together, Σ|Q| / the pump's maximum flow.
 
-A limit is *violated* when its use exceeds 1 + ``tol`` somewhere: :class:`LimitCheck` lists
-each violated limit once (:class:`Violation`: which drive, the peak, from when to when) for the
-warnings of ``simulate`` (and the error of ``simulate --strict``), and gives summary.json's
-``feasible`` and ``limits`` (per drive and limit: the peak use, the time spent over it [s]).
+A limit is *violated* when its use exceeds 1 + ``tol`` somewhere (``tol`` is :data:`LIMIT_TOL`
+for every verdict the package gives: summary.json, the report, compare, the study rows).
+:class:`LimitCheck` lists each violated limit once (:class:`Violation`: which drive, the peak,
+from when to when) for the warnings of ``simulate`` (and the error of ``simulate --strict``),
+and gives summary.json's ``feasible`` and ``limits`` (per drive and limit: the peak use, the
+time spent over it [s]).
 """
 
 from __future__ import annotations
@@ -31,7 +33,20 @@ import numpy as np
 from ..model.excavator import JOINT_ROLES, Excavator
 from .hydraulics import CYLINDER_ROLES
 
-__all__ = ["LIMITS", "LimitCheck", "Violation", "check_limits", "swing_torques"]
+__all__ = [
+    "LIMITS",
+    "LIMIT_TOL",
+    "LimitCheck",
+    "Violation",
+    "check_limits",
+    "limits_summary",
+    "swing_torques",
+    "verdict_line",
+]
+
+#: the use above 1 that still counts as within a limit [-]: the rounding of a cycle computed
+#: to the limit (a retimed cycle at a relief pressure), never a real excess
+LIMIT_TOL = 1e-9
 
 #: (drive, limit) pairs in the order of :attr:`LimitCheck.names`
 LIMITS = (
@@ -87,7 +102,7 @@ class LimitCheck:
     names: tuple[tuple[str, str], ...]
     use: np.ndarray
     limits: tuple[float, ...]
-    tol: float = 0.0
+    tol: float = LIMIT_TOL
 
     def over(self) -> np.ndarray:
         """(N, K) bool: samples over each limit (beyond 1 + tol)."""
@@ -173,7 +188,7 @@ class LimitCheck:
         )
 
 
-def check_limits(exc: Excavator, drives, rates: np.ndarray, tol: float = 0.0) -> LimitCheck:
+def check_limits(exc: Excavator, drives, rates: np.ndarray, tol: float = LIMIT_TOL) -> LimitCheck:
     """Check a cycle's drives (:class:`~.cycle_drives.CycleDrives`) and its joint rates
     θ̇ (N, 4) [rad/s] (swing, boom, arm, bucket) against every limit (see the module)."""
     hyd, st = drives.hydraulics, drives.states
@@ -215,6 +230,16 @@ def limits_summary(check: LimitCheck | None) -> Mapping[str, object]:
     if check is None:
         return {"feasible": None, "limits": None}
     return {"feasible": check.feasible, "limits": check.summary()}
+
+
+def verdict_line(check: LimitCheck) -> str:
+    """The verdict in one line, with the three limits used most: ``drive limits: feasible;
+    highest use of a limit: swing torque 0.97, …`` (simulate prints it, the report shows it)."""
+    top = sorted(check.peak().items(), key=lambda kv: -kv[1])[:3]
+    most = ", ".join(f"{d} {lim} {u:.2f}" for (d, lim), u in top)
+    n = len(check.violations)
+    verdict = "feasible" if check.feasible else f"NOT feasible ({n} violated)"
+    return f"drive limits: {verdict}; highest use of a limit: {most}"
 
 
 def swing_torques(hyd) -> tuple[float, float] | None:

@@ -35,8 +35,8 @@ from ..errors import DriveLimitError
 from ..model import kinematics as kin
 from ..model.excavator import Excavator
 from .cycle_drives import CycleDrives, cycle_drives, drive_columns
-from .hydraulics import Hydraulics
 from .limits import LimitCheck, check_limits, swing_torques
+from .source import HydraulicsSource, resolve_hydraulics
 
 __all__ = ["RetimedCycle", "RetimedTrajectory", "retime", "scale_time"]
 
@@ -174,7 +174,7 @@ def _grid(i0: int, i1: int, step: int, events: np.ndarray) -> np.ndarray:
 def retime(
     exc: Excavator,
     task: Task | None = None,
-    hyd: Hydraulics | None = None,
+    hyd: HydraulicsSource = "sidecar",
     *,
     grid_step: float = 0.004,
     margin: float = 0.003,
@@ -183,7 +183,8 @@ def retime(
 ) -> RetimedCycle:
     """The fastest timing of the task's joint path within every drive limit (see the module).
 
-    ``hyd``: the drives (None: the URDF's sidecar); ``grid_step`` [s of the task's time]: the
+    ``hyd``: the drives, as everywhere (:mod:`.source`: the URDF's sidecar by default);
+    ``grid_step`` [s of the task's time]: the
     optimiser's gridpoint spacing; ``margin`` [-]: the fraction of every limit held back;
     ``speed_cap`` [-]: the largest path speed ṡ (where no limit bounds it, e.g. at rest);
     ``refine``: the rounds of gridpoints added where the resampled cycle still goes over a
@@ -191,12 +192,13 @@ def retime(
     Raises :class:`~excavator_pin.errors.DriveLimitError` when no timing is feasible (a static
     moment over a relief limit, say).
     """
-    from .cycle_drives import sidecar_hydraulics
-
     task = load_task() if task is None else task
-    hyd = hyd or sidecar_hydraulics(exc)
+    hyd = resolve_hydraulics(exc, hyd)
     if hyd is None:
-        raise DriveLimitError("retime needs the drives' limits: the model has no hydraulic sidecar")
+        raise DriveLimitError(
+            "retime needs the drives' limits: give a model with a hydraulic sidecar or a "
+            "sidecar file"
+        )
     check_cycle_memory(task)
     traj = trajectory(exc, task, swing_torque=swing_torques(hyd))
     orig = simulate_trajectory(exc, traj)

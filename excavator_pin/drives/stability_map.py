@@ -14,17 +14,15 @@ from pathlib import Path
 import numpy as np
 
 from .._json import dumps as dumps_json
-from ..errors import GridError, HydraulicsError
+from ..errors import GridError
 from ..model import Excavator
 from ..workspace.fast_statics import Chain, frames
-from .cycle_drives import sidecar_hydraulics
-from .hydraulics import Hydraulics
+from .source import NO_HYDRAULICS, SIDECAR, HydraulicsSource, resolve_hydraulics
 from .stability import TIPPING_LINES, margin_and_line
 
 __all__ = [
     "DEFAULT_MAP_CELL",
     "FLAT_MARGIN",
-    "SIDECAR",
     "StabilityMap",
     "add_sweep_stability",
     "flat_note",
@@ -36,8 +34,6 @@ __all__ = [
 FLAT_MARGIN = 0.005
 #: the stability map's default cell size [m]
 DEFAULT_MAP_CELL = 0.25
-#: ``add_sweep_stability(..., hydraulics=SIDECAR)``: the URDF's sidecar, if it exists
-SIDECAR = "sidecar"
 
 
 @dataclass(frozen=True)
@@ -141,26 +137,22 @@ def add_sweep_stability(
     exc: Excavator,
     result,
     folder: str | Path,
-    hydraulics: Hydraulics | str | None = SIDECAR,
+    hydraulics: HydraulicsSource = SIDECAR,
     cell: float = DEFAULT_MAP_CELL,
 ) -> StabilityMap | None:
     """For the sweep CLI: figures/stability_margin.png, stability_map.npz and a ``stability``
     key in summary.json (nothing without hydraulics or without per-pose arrays).
 
-    ``hydraulics``: :data:`SIDECAR` (the URDF's sidecar, if it exists), a loaded
-    :class:`~.hydraulics.Hydraulics` (its footprint), or None (switched off); ``cell`` the
-    map's cell size [m]."""
+    ``hydraulics``: as everywhere (:mod:`.source`: the URDF's sidecar by default, ``"none"``
+    switched off, a path or a loaded :class:`~.hydraulics.Hydraulics`: its footprint);
+    ``cell`` the map's cell size [m]."""
     from .drive_figures import stability_map_figure
 
-    if isinstance(hydraulics, str) and hydraulics != SIDECAR:
-        raise HydraulicsError(
-            f"hydraulics = {hydraulics!r}: give {SIDECAR!r}, a Hydraulics or None"
-        )
+    hyd = resolve_hydraulics(exc, hydraulics)
     folder = Path(folder)
-    hyd = sidecar_hydraulics(exc) if isinstance(hydraulics, str) else hydraulics
     summary_path = folder / "summary.json"
     note = None
-    if hydraulics is None:
+    if isinstance(hydraulics, str) and hydraulics == NO_HYDRAULICS:
         note = "hydraulics switched off (--hydraulics none): no stability map"
     elif hyd is None:
         note = "no hydraulic sidecar (footprint): no stability map"

@@ -32,10 +32,8 @@ from pathlib import Path
 
 from .._toml import tomllib
 from ..cycle.task_file import parse_task
-from ..drives.cycle_drives import drive_summary
 from ..drives.iso6015 import iso6015
 from ..drives.iso10567 import lift_capacity
-from ..drives.limits import check_limits
 from ..drives.sidecar import hydraulics_from_mapping
 from ..errors import ExcavatorPinError, UnreachableError
 from ..model.design import DESIGNS
@@ -43,7 +41,8 @@ from ..model.excavator import JOINT_ROLES
 from ..model.loader import load
 from ..model.urdf_writer import hydraulics_toml, urdf_string
 from ..model.working_range import envelope
-from ..simulation import simulate_with_energy
+from ..pipeline import run_cycle
+from ..pipeline import summary as cycle_summary
 from ..workspace.sweep import sweep
 from .parameters import SIDECAR_PREFIX, apply_design, apply_sidecar
 
@@ -245,13 +244,9 @@ def _task_row(job: Job, exc, hyd, shared: Mapping[str, float], warnings: str) ->
     if "cycle" in job.outputs["include"]:
         try:
             task = parse_task(job.task, job.task_name)
-            result, drives, audit = simulate_with_energy(exc, task, hydraulics=hyd)
-            summary = {**result.summary.to_dict(), **drive_summary(exc, drives)}
-            if drives is not None:  # the drive limits (issue 10): cycle_feasible
-                summary["feasible"] = check_limits(exc, drives, result.dq, tol=1e-9).feasible
-            if audit is not None:  # the energy audit (issue 11): cycle_energy_*
-                summary["energy"] = audit.summary()
-            outputs.update(cycle_row(summary))
+            # the cycle pipeline: the same summary.json as simulate's (cycle_feasible is its
+            # verdict, cycle_energy_* its energy audit)
+            outputs.update(cycle_row(cycle_summary(run_cycle(exc, task, hydraulics=hyd))))
         except Exception as exc_:  # noqa: BLE001 (one task failing is one row)
             status, message = _status(exc_)
     return _row(job, outputs, status, message)

@@ -4,7 +4,7 @@ SIGTERM, 129 for SIGHUP).
 
 :func:`handled` (installed by the command line's main) makes SIGTERM and SIGHUP raise
 :class:`Terminated` and SIGINT KeyboardInterrupt; inside :func:`deferred` (an output commit's
-renames, :mod:`.outputs`) a signal waits until the block ends.
+renames, :mod:`.commit`) a signal waits until the block ends.
 """
 
 from __future__ import annotations
