@@ -11,6 +11,23 @@ class ExcavatorModelError(ExcavatorPinError):
     """The URDF or the role mapping cannot describe an excavator (file, roles, masses, limits)."""
 
 
+class XacroRefusedError(ExcavatorModelError):
+    """A xacro file asks for what a model file may not do: code in an expression, a file outside
+    its package, an environment variable, or more than the bounds of an expansion allow.
+
+    ``kind`` says which (``"expression"``, ``"path"``, ``"env"``, ``"number"``, ``"size"``,
+    ``"macro-calls"``, ``"time"``); ``limit`` is the bound that was hit, or None.
+    """
+
+    def __init__(self, message: str, kind: str, limit: float | None = None):
+        super().__init__(message)
+        self.kind = kind
+        self.limit = limit
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.kind, self.limit))
+
+
 class TaskError(ExcavatorPinError):
     """A manipulation task is invalid: bad key, time, phase, or an unreachable target."""
 

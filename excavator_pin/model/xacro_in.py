@@ -19,8 +19,12 @@ the expanded URDF is checked like any other. It is written to a temporary file o
 from __future__ import annotations
 
 import atexit
+import builtins
 import contextlib
+import glob
+import math
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Iterator, Mapping
@@ -28,6 +32,7 @@ from pathlib import Path
 
 from ..errors import ExcavatorModelError
 from .urdf_tree import MAX_URDF_BYTES
+from .xacro_eval import MATH, Budget, calls_of, evaluate
 
 __all__ = ["expand", "expand_to_file", "is_xacro"]
 
@@ -52,60 +57,168 @@ def _roots(package_dirs) -> list[Path]:
 
 
 def _inside(cand: Path, roots: list[Path]) -> bool:
-    cand = os.path.normpath(os.path.abspath(cand))
+    """``cand``, every symlink resolved, lies in one of ``roots`` (resolved too)."""
+    cand = os.path.realpath(cand)
     for r in roots:
-        r = os.path.normpath(os.path.abspath(r))
+        r = os.path.realpath(r)
         if os.path.commonpath([cand, r]) == r:
             return True
     return False
 
 
-@contextlib.contextmanager
-def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[None]:
-    """xacro's ``$(find)`` through ``find``; its file reads kept inside ``allowed``."""
-    from xacro import substitution_args
+def _dom_size(nodes, limit: int) -> int:
+    """About how many characters the DOM ``nodes`` print as; stops counting past ``limit``."""
+    total, stack = 0, list(nodes)
+    while stack and total <= limit:
+        n = stack.pop()
+        total += len(getattr(n, "tagName", "") or "") + len(getattr(n, "data", "") or "")
+        if n.attributes:
+            total += sum(len(k) + len(v) + 4 for k, v in n.attributes.items())
+        stack.extend(n.childNodes)
+    return total
 
-    parse, eval_find = xacro.parse, substitution_args._eval_find
+
+def _env_arg_symbols(context, find):
+    """What ``$(eval …)`` sees, as xacro's substitution args give it, without the environment."""
+    from xacro import substitution_args as sa
+
+    def arg(name):
+        return sa.convert_value(sa._eval_arg(name, args=context["arg"]), "auto")
+
+    def dirname():
+        return sa._eval_dirname(context["filename"])
+
+    funcs = {"arg": arg, "dirname": dirname, "env": sa._eval_env, "optenv": sa._eval_optenv}
+    funcs["find"] = find
+    funcs.update((k, getattr(builtins, k)) for k in ("list", "dict", "map", "str", "float", "int"))
+    funcs.update((k, getattr(math, k)) for k in MATH if callable(getattr(math, k, None)))
+    table = {"true": True, "false": False, "True": True, "False": False, **funcs}
+    table.update((k, getattr(math, k)) for k in MATH if hasattr(math, k))
+
+    class Names(dict):
+        def __missing__(self, key):
+            return sa.convert_value(context["arg"][key], "auto")
+
+    return Names(table), calls_of({}, funcs)
+
+
+@contextlib.contextmanager
+def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
+    """xacro's ``$(find)`` through ``find``; its file reads kept inside ``allowed``; its
+    expressions through :func:`.xacro_eval.evaluate`, within a :class:`.xacro_eval.Budget`."""
+    from xacro import substitution_args as sa
+
+    budget = Budget(path, calls_of(xacro._global_symbols))
+    roots = ", ".join(str(a) for a in allowed)
+    parse, abs_filename = xacro.parse, xacro.abs_filename_spec
+    macro_call, replace_node = xacro.handle_macro_call, xacro.replace_node
+    body_sizes: dict[int, int] = {}
+
+    def outside(what: str, f) -> None:
+        budget.refuse(
+            "path",
+            f"{what} {str(f)!r}, outside the model's package and the package roots ({roots}); "
+            f"add its package with --package-dir NAME=PATH",
+        )
 
     def guarded_parse(inp, filename=None):
         if filename is not None:
             f = Path(filename)
-            if not _inside(f, allowed):
-                raise ExcavatorModelError(
-                    f"{path}: xacro includes {str(f)!r}, outside the model's package and the "
-                    f"package roots ({', '.join(str(a) for a in allowed)}); add its package "
-                    f"with --package-dir NAME=PATH"
-                )
+            if str(f) != str(path) and not _inside(f, allowed):
+                outside("includes", f)
             if f.is_file() and f.stat().st_size > MAX_URDF_BYTES:
-                raise ExcavatorModelError(
-                    f"{path}: xacro include {str(f)!r} is larger than {MAX_URDF_BYTES:,} bytes"
-                )
+                budget.refuse("size", f"include {str(f)!r} is larger than {MAX_URDF_BYTES:,} bytes")
+            if f.is_file():
+                budget.produce(f.stat().st_size, f"include {str(f)!r}")
         return parse(inp, filename)
 
-    abs_filename = xacro.abs_filename_spec
+    def guarded_include_files(filename_spec, symbols):  # xacro's, without its own checks
+        spec = abs_filename(xacro.eval_text(filename_spec, symbols))
+        names = [spec]
+        if re.search("[*[?]+", spec):  # a glob: its folder checked before it is listed
+            folder = os.path.dirname(re.split("[*[?]", spec, maxsplit=1)[0])
+            if not _inside(Path(folder), allowed):
+                outside("includes", spec)
+            names = sorted(glob.glob(spec))
+            if not names:
+                xacro.warning(xacro.include_no_matches_msg.format(spec))
+        for name in names:
+            xacro.all_includes.append(name)
+            yield name
 
     def guarded_filename(spec):  # load_yaml() opens what this returns: kept inside too
         f = Path(abs_filename(spec))
         if not _inside(f, allowed):
-            raise ExcavatorModelError(
-                f"{path}: xacro reads {str(f)!r} (load_yaml), outside the model's package and "
-                f"the package roots ({', '.join(str(a) for a in allowed)}); add its package "
-                f"with --package-dir NAME=PATH"
-            )
+            outside("reads (load_yaml)", f)
         if not f.is_file() or f.stat().st_size > MAX_URDF_BYTES:
-            raise ExcavatorModelError(
-                f"{path}: xacro's load_yaml {str(f)!r} is not a file of at most "
-                f"{MAX_URDF_BYTES:,} bytes"
+            budget.refuse(
+                "size",
+                f"load_yaml {str(f)!r} is not a file of at most {MAX_URDF_BYTES:,} bytes",
             )
-        return str(f)
+        budget.produce(f.stat().st_size, f"load_yaml {str(f)!r}")
+        return os.path.realpath(f)
 
-    xacro.parse, substitution_args._eval_find = guarded_parse, find
-    xacro.abs_filename_spec = guarded_filename
+    def counted_macro_call(node, macros, symbols):
+        if node.tagName.startswith("xacro:") and node.tagName != "xacro:call":
+            budget.macro_call(node.tagName)
+            with contextlib.suppress(KeyError):
+                body = xacro.resolve_macro(node.tagName[6:], macros, symbols)[2].body
+                if id(body) not in body_sizes:
+                    body_sizes[id(body)] = _dom_size([body], MAX_URDF_BYTES)
+                budget.produce(body_sizes[id(body)], f"macro <{node.tagName}>")
+        return macro_call(node, macros, symbols)
+
+    def counted_replace_node(node, by, content_only=False):
+        if by is not None and getattr(node, "tagName", "") == "xacro:insert_block":
+            budget.tick()
+            budget.produce(_dom_size([by], MAX_URDF_BYTES), "xacro:insert_block")
+        return replace_node(node, by, content_only)
+
+    def safe_eval(expr, globals, locals=None):
+        return evaluate(expr, globals, budget)
+
+    def eval_arg_expr(s, context):  # $(eval …)
+        context.setdefault("arg", {})
+        names, calls = _env_arg_symbols(context, find)
+        return str(evaluate(s, names, budget, calls))
+
+    def env(name):
+        budget.refuse(
+            "env",
+            f"$(env {name}) refused: a model file does not read environment variables; "
+            f"use <xacro:arg name=...> and --xacro-arg NAME=VALUE",
+        )
+
+    def optenv(name, default=""):
+        return default  # the environment is not read: the file's own default
+
+    module = {
+        "parse": guarded_parse,
+        "abs_filename_spec": guarded_filename,
+        "get_include_files": guarded_include_files,
+        "handle_macro_call": counted_macro_call,
+        "replace_node": counted_replace_node,
+        "safe_eval": safe_eval,
+    }
+    subst = {"_eval_find": find, "_eval": eval_arg_expr, "_eval_env": env, "_eval_optenv": optenv}
+    saved = [(m, k, getattr(m, k)) for m, new in ((xacro, module), (sa, subst)) for k in new]
+    for m, new in ((xacro, module), (sa, subst)):
+        for k, v in new.items():
+            setattr(m, k, v)
     try:
-        yield
+        yield budget
     finally:
-        xacro.parse, substitution_args._eval_find = parse, eval_find
-        xacro.abs_filename_spec = abs_filename
+        for m, k, v in saved:
+            setattr(m, k, v)
+
+
+def _model_error(exc: BaseException) -> ExcavatorModelError | None:
+    """The package's own error inside xacro's wrapping of it (``XacroException.exc``), if any."""
+    for _ in range(50):
+        if exc is None or isinstance(exc, ExcavatorModelError):
+            return exc
+        exc = getattr(exc, "exc", None) or exc.__cause__ or exc.__context__
+    return None
 
 
 def expand(
@@ -154,14 +267,20 @@ def expand(
     allowed = [*(own or [path.parent]), *packages.values(), *roots]
     if path.stat().st_size > MAX_URDF_BYTES:
         raise ExcavatorModelError(f"{path} is larger than {MAX_URDF_BYTES:,} bytes")
+    budget = None
     try:
-        with _patched(xacro, find, allowed, path):
+        with _patched(xacro, find, allowed, path) as budget:
             doc = xacro.process_file(str(path), mappings=dict(args or {}))
     except ExcavatorModelError:
         raise
     except Exception as exc:  # xacro's own errors (XacroException, XML, names)
+        own = (budget.refused if budget else None) or _model_error(exc)
+        if own is not None:
+            raise own from None
         text = " ".join(str(exc).split()) or type(exc).__name__
         raise ExcavatorModelError(f"{path}: xacro cannot expand it: {text}") from None
+    if budget.refused is not None:  # refused, and the refusal caught inside xacro
+        raise budget.refused
     xml = doc.toprettyxml(indent="  ")
     for name in set(found) | set(packages):
         folder = found.get(name) or Path(os.path.abspath(packages[name]))

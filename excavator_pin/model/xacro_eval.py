@@ -1,0 +1,330 @@
+"""xacro's ``${…}`` evaluated as data: an AST whitelist in place of Python's ``eval``.
+
+An expression may hold numbers, strings, ``None``/``True``/``False``; arithmetic, comparisons,
+``and``/``or``/``not``, ``a if c else b``; list, tuple, set and dict literals, subscripts and
+slices; names of properties, macro arguments and xacro's symbols (looked up in xacro's table
+only); ``ns.key`` on a xacro namespace (``math.pi``, ``xacro.load_yaml``, an include's ``ns``)
+or a ``load_yaml`` result, never on anything else nor a name starting with ``_``; and calls of
+the functions in :data:`FUNCTIONS` only. Nothing else (comprehensions, lambdas, f-strings,
+starred arguments, ``:=``, methods such as ``str.format``) is evaluated: it is refused.
+
+Each runs within the expansion's :class:`~.xacro_bounds.Budget`; each refusal is an
+:class:`~excavator_pin.errors.XacroRefusedError` of one line.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import re
+from collections.abc import Callable, Mapping
+
+from .xacro_bounds import CHECKS, MAX_INT, MAX_ITEMS, MAX_TEXT, Budget, short, size
+
+__all__ = ["FUNCTIONS", "MATH", "calls_of", "evaluate"]
+
+_MAX_DEPTH = 100  # nesting of one expression
+_MAX_BITS = MAX_INT.bit_length()
+
+#: the builtins xacro exposes (globally and as ``python.*``) that may be called; not ``type``,
+#: ``vars`` (attribute access by name)
+BUILTINS = (
+    "abs all any bool complex dict divmod enumerate filter float frozenset hash int isinstance "
+    "issubclass len list map max min ord range repr reversed round set slice sorted str sum "
+    "tuple zip"
+).split()
+#: the ``math`` functions and constants that may be used (as ``math.NAME`` or ``NAME``); not
+#: those whose cost grows with their argument (``factorial``, ``comb``, ``perm``, ``prod``, ``lcm``)
+MATH = (
+    "acos acosh asin asinh atan atan2 atanh cbrt ceil copysign cos cosh degrees dist e erf erfc "
+    "exp exp2 expm1 fabs floor fmod frexp fsum gamma gcd hypot inf isclose isfinite isinf isnan "
+    "isqrt ldexp lgamma log log10 log1p log2 modf nan nextafter pi pow radians remainder sin sinh "
+    "sqrt tan tanh tau trunc ulp"
+).split()
+#: xacro's own functions (``xacro.NAME``; the old global spellings too)
+XACRO = "load_yaml abs_filename dotify arg message warning error print_location fatal tokenize"
+FUNCTIONS = (*BUILTINS, *MATH, *XACRO.split())
+
+_BINOPS: dict[type, Callable] = {
+    ast.Add: lambda a, b: a + b,
+    ast.Sub: lambda a, b: a - b,
+    ast.Mult: lambda a, b: a * b,
+    ast.Div: lambda a, b: a / b,
+    ast.FloorDiv: lambda a, b: a // b,
+    ast.Mod: lambda a, b: a % b,
+    ast.Pow: lambda a, b: a**b,
+    ast.LShift: lambda a, b: a << b,
+    ast.RShift: lambda a, b: a >> b,
+    ast.BitAnd: lambda a, b: a & b,
+    ast.BitOr: lambda a, b: a | b,
+    ast.BitXor: lambda a, b: a ^ b,
+}
+_UNARY: dict[type, Callable] = {
+    ast.USub: lambda a: -a,
+    ast.UAdd: lambda a: +a,
+    ast.Not: lambda a: not a,
+    ast.Invert: lambda a: ~a,
+}
+_COMPARE: dict[type, Callable] = {
+    ast.Eq: lambda a, b: a == b,
+    ast.NotEq: lambda a, b: a != b,
+    ast.Lt: lambda a, b: a < b,
+    ast.LtE: lambda a, b: a <= b,
+    ast.Gt: lambda a, b: a > b,
+    ast.GtE: lambda a, b: a >= b,
+    ast.In: lambda a, b: a in b,
+    ast.NotIn: lambda a, b: a not in b,
+    ast.Is: lambda a, b: a is b,
+    ast.IsNot: lambda a, b: a is not b,
+}
+_SEQUENCES = (str, list, tuple)
+_FORMAT_WIDTH = re.compile(r"%[-#0 +]*(\*|\d+)?(?:\.(\*|\d+))?")
+
+
+class _Eval:
+    def __init__(self, expr: str, symbols, budget: Budget, calls: Mapping[int, tuple]):
+        self.expr, self.symbols, self.budget = expr, symbols, budget
+        self.calls = calls
+        self.depth = 0
+
+    def refuse(self, why: str, kind: str = "expression", limit=None):
+        self.budget.refuse(kind, f"expression {short(self.expr)} refused: {why}", limit)
+
+    def number(self, v, *operands):
+        """``v`` unless it is an integer past :data:`MAX_INT`, or infinite from finite numbers."""
+        if isinstance(v, int) and v.bit_length() > _MAX_BITS:
+            self.refuse("an integer larger than 10**100", "number", MAX_INT)
+        if isinstance(v, float) and math.isinf(v) and operands and all(map(_finite, operands)):
+            self.refuse("a number overflows", "number")
+        return v
+
+    def text(self, v):
+        if isinstance(v, _SEQUENCES) and (n := size(v)) > MAX_TEXT:
+            self.refuse(f"a value of more than {MAX_TEXT:,} characters ({n:,}+)", "size", MAX_TEXT)
+        return v
+
+    def __call__(self, node):
+        self.budget.tick()
+        self.depth += 1
+        if self.depth > _MAX_DEPTH:
+            self.refuse(f"nested more than {_MAX_DEPTH} deep")
+        try:
+            method = getattr(self, "_" + type(node).__name__, None)
+            if method is None:
+                self.refuse(f"{_describe(node)} is not allowed in a model file")
+            return method(node)
+        finally:
+            self.depth -= 1
+
+    def _Expression(self, node):
+        return self(node.body)
+
+    def _Constant(self, node):
+        v = node.value
+        if v is None or isinstance(v, (bool, int, float, complex, str)):
+            return self.number(v)
+        self.refuse(f"a {type(v).__name__} literal is not allowed")
+
+    def _Name(self, node):
+        if node.id.startswith("__"):
+            self.refuse(f"the name {node.id!r}")
+        try:
+            return self.symbols[node.id]
+        except KeyError:
+            raise NameError(f"name '{node.id}' is not defined") from None
+
+    def _Attribute(self, node):
+        base = self(node.value)
+        if node.attr.startswith("_"):
+            self.refuse(f"the attribute {node.attr!r}")
+        get = _dotted_lookup(base)
+        if get is None:
+            self.refuse(
+                f"'.{node.attr}' on a {type(base).__name__} (only a xacro namespace or a "
+                f"load_yaml dictionary has attributes)"
+            )
+        return get(base, node.attr)
+
+    def _Subscript(self, node):
+        base = self(node.value)
+        if not isinstance(base, (str, list, tuple, dict, range)):
+            self.refuse(f"subscript of a {type(base).__name__}")
+        return base[self(node.slice)]
+
+    def _Slice(self, node):
+        parts = (node.lower, node.upper, node.step)
+        return slice(*(None if p is None else self(p) for p in parts))
+
+    def _List(self, node):
+        return [self(e) for e in self._items(node.elts)]
+
+    def _Tuple(self, node):
+        return tuple(self(e) for e in self._items(node.elts))
+
+    def _Set(self, node):
+        return {self(e) for e in self._items(node.elts)}
+
+    def _Dict(self, node):
+        if any(k is None for k in node.keys):
+            self.refuse("'**' in a dict literal")
+        return {self(k): self(v) for k, v in zip(node.keys, node.values, strict=True)}
+
+    def _items(self, elts):
+        for e in elts:
+            if isinstance(e, ast.Starred):
+                self.refuse("a starred '*' item")
+        return elts
+
+    def _BoolOp(self, node):
+        v = None
+        for e in node.values:
+            v = self(e)
+            if isinstance(node.op, ast.And) != bool(v):
+                return v
+        return v
+
+    def _UnaryOp(self, node):
+        a = self(node.operand)
+        return self.number(_UNARY[type(node.op)](a), a)
+
+    def _IfExp(self, node):
+        return self(node.body) if self(node.test) else self(node.orelse)
+
+    def _Compare(self, node):
+        left = self(node.left)
+        for op, e in zip(node.ops, node.comparators, strict=True):
+            right = self(e)
+            if not _COMPARE[type(op)](left, right):
+                return False
+            left = right
+        return True
+
+    def _BinOp(self, node):
+        op = type(node.op)
+        if op not in _BINOPS:
+            self.refuse(f"the operator {type(node.op).__name__}")
+        a, b = self(node.left), self(node.right)
+        self._precheck(op, a, b)
+        try:
+            v = _BINOPS[op](a, b)
+        except OverflowError:
+            self.refuse("a number overflows", "number")
+        return self.text(self.number(v, a, b))
+
+    def _precheck(self, op, a, b) -> None:
+        """Refuse what would be too large before it is computed."""
+        if op is ast.Pow and _is_int(a) and _is_int(b) and b > 0 and abs(a) > 1:
+            if b * math.log2(abs(a)) > _MAX_BITS:
+                self.refuse("a power larger than 10**100", "number", MAX_INT)
+        elif op is ast.LShift and _is_int(a) and _is_int(b) and a and b > _MAX_BITS:
+            self.refuse("a shift larger than 10**100", "number", MAX_INT)
+        elif op is ast.Mult:
+            for seq, n in ((a, b), (b, a)):
+                if isinstance(seq, _SEQUENCES) and _is_int(n) and n > 0:
+                    limit = MAX_TEXT if isinstance(seq, str) else MAX_ITEMS
+                    if len(seq) * n > limit:
+                        self.refuse(f"repeating to more than {limit:,} items", "size", limit)
+        elif op is ast.Add and isinstance(a, _SEQUENCES) and type(a) is type(b):
+            limit = MAX_TEXT if isinstance(a, str) else MAX_ITEMS
+            if len(a) + len(b) > limit:
+                self.refuse(f"joining values to more than {limit:,} items", "size", limit)
+        elif op is ast.Mod and isinstance(a, str):
+            if size(b) > MAX_TEXT:
+                self.refuse(f"formatting more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
+            for m in _FORMAT_WIDTH.finditer(a):
+                for w in m.groups():
+                    if w == "*" or (w is not None and int(w) > 1000):
+                        self.refuse(f"the format width {m.group(0)!r}", "size", MAX_TEXT)
+
+    def _Call(self, node):
+        func = self(node.func)
+        entry = self.calls.get(id(func))
+        if entry is None or entry[0] is not func:
+            name = getattr(func, "__name__", type(func).__name__)
+            self.refuse(f"calling {name!r} (only xacro's math and a few builtins may be called)")
+        args = [self(a) for a in self._items(node.args)]
+        kwargs = {}
+        for k in node.keywords:
+            if k.arg is None:
+                self.refuse("'**' arguments")
+            kwargs[k.arg] = self(k.value)
+        for a in (*args, *kwargs.values()):
+            if callable(a) and self.calls.get(id(a), (None, 1))[1] is not None:
+                name = getattr(a, "__name__", type(a).__name__)
+                self.refuse(f"passing the function {name!r} as an argument")
+            if size(a) > MAX_TEXT:
+                self.refuse(f"an argument of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
+        if entry[1] is not None and (why := entry[1](*args, **kwargs)):
+            self.refuse(why, "size")
+        try:
+            v = func(*args, **kwargs)
+        except OverflowError:
+            self.refuse("a number overflows", "number")
+        return self.text(self.number(v, *args))
+
+
+def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tuple]:
+    """The callables of xacro's global symbols ``root`` (and ``extra``) that :data:`FUNCTIONS`
+    names: ``id → (object, check)``; ``check(*args)`` says why a call is refused, or None. A
+    function with a check may not be passed to another (``map(range, …)``)."""
+    tables = [root, *(dict.get(root, ns) for ns in ("python", "math", "xacro"))]
+    out: dict[int, tuple] = {}
+    for name in FUNCTIONS:
+        for table in tables:
+            obj = dict.get(table, name) if isinstance(table, dict) else None
+            if callable(obj):
+                out[id(obj)] = (obj, CHECKS.get(name))
+    for name, obj in dict(extra).items():
+        out[id(obj)] = (obj, CHECKS.get(name))
+    return out
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int)
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def _dotted_lookup(base):
+    """xacro's own ``__getattr__`` of a namespace or a ``load_yaml`` dictionary, else None."""
+    import xacro
+
+    for cls in (xacro.YamlDictWrapper, xacro.NameSpace):
+        if isinstance(base, cls):
+            return cls.__getattr__
+    return None
+
+
+def _describe(node) -> str:
+    names = {
+        "ListComp": "a list comprehension",
+        "SetComp": "a set comprehension",
+        "DictComp": "a dict comprehension",
+        "GeneratorExp": "a generator expression",
+        "Lambda": "a lambda",
+        "JoinedStr": "an f-string",
+        "FormattedValue": "an f-string",
+        "NamedExpr": "':='",
+        "Starred": "a starred '*' item",
+        "Await": "await",
+        "Yield": "yield",
+        "YieldFrom": "yield",
+    }
+    return names.get(type(node).__name__, f"'{type(node).__name__}'")
+
+
+def evaluate(expr, symbols, budget: Budget, calls: Mapping[int, tuple] | None = None):
+    """The value of the xacro expression ``expr`` with names from ``symbols`` (a mapping)."""
+    if not isinstance(expr, str):
+        raise TypeError(f"expression must be a string, not {type(expr).__name__}")
+    budget.tick()
+    tree = ast.parse(expr.strip(), "<expression>", mode="eval")
+    ev = _Eval(expr, symbols, budget, budget.calls if calls is None else calls)
+    value = ev(tree)
+    n = size(value)
+    if n > MAX_TEXT:
+        ev.refuse(f"a value of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
+    budget.produce(n, f"expression {short(expr)}")
+    return value
