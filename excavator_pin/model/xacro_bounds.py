@@ -46,11 +46,11 @@ class Budget:
     ``calls`` are the functions an expression may call (:func:`calls_of`).
     """
 
-    def __init__(self, path, calls: Mapping[int, tuple], seconds: float = MAX_SECONDS):
+    def __init__(self, path, calls: Mapping[int, tuple], seconds: float | None = None):
         self.path = path
         self.calls = dict(calls)
-        self.deadline = time.monotonic() + seconds
-        self.seconds = seconds
+        self.seconds = MAX_SECONDS if seconds is None else seconds
+        self.deadline = time.monotonic() + self.seconds
         self.macro_calls = 0
         self.produced = 0
         self.refused: XacroRefusedError | None = None

@@ -71,7 +71,7 @@ def _dom_size(nodes, limit: int) -> int:
     total, stack = 0, list(nodes)
     while stack and total <= limit:
         n = stack.pop()
-        total += len(getattr(n, "tagName", "") or "") + len(getattr(n, "data", "") or "")
+        total += 2 * len(getattr(n, "tagName", "") or "") + len(getattr(n, "data", "") or "") + 8
         if n.attributes:
             total += sum(len(k) + len(v) + 4 for k, v in n.attributes.items())
         stack.extend(n.childNodes)
@@ -115,10 +115,12 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     body_sizes: dict[int, int] = {}
 
     def outside(what: str, f) -> None:
+        real = os.path.realpath(f)
+        via = f" (a link to {real!r})" if real != os.path.abspath(f) else ""
         budget.refuse(
             "path",
-            f"{what} {str(f)!r}, outside the model's package and the package roots ({roots}); "
-            f"add its package with --package-dir NAME=PATH",
+            f"{what} {str(f)!r}{via}, outside the model's package and the package roots "
+            f"({roots}); add its package with --package-dir NAME=PATH",
         )
 
     def guarded_parse(inp, filename=None):
@@ -165,7 +167,8 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
                 body = xacro.resolve_macro(node.tagName[6:], macros, symbols)[2].body
                 if id(body) not in body_sizes:
                     body_sizes[id(body)] = _dom_size([body], MAX_URDF_BYTES)
-                budget.produce(body_sizes[id(body)], f"macro <{node.tagName}>")
+                blocks = _dom_size(node.childNodes, MAX_URDF_BYTES)  # evaluated, then inserted
+                budget.produce(body_sizes[id(body)] + blocks, f"macro <{node.tagName}>")
         return macro_call(node, macros, symbols)
 
     def counted_replace_node(node, by, content_only=False):
