@@ -387,3 +387,29 @@ def test_the_shipped_and_the_ros_style_models_expand_as_plain_xacro_expands_them
         plain, safe = _plain_and_safe(path, pkg, mappings)
         assert safe == plain, path
         assert "${" not in safe and "$(" not in safe
+
+
+def test_no_unit_tag_is_left_on_pyyamls_safe_loader(tmp_path, monkeypatch):
+    """xacro's load_yaml registers ``!degrees EXPR`` (evaluated) on yaml.SafeLoader for the
+    whole process; it is taken away after the expansion, so later safe_loads stay safe."""
+    yaml = pytest.importorskip("yaml")
+    plain = {k: v for k, v in yaml.SafeLoader.yaml_constructors.items() if not str(k)[:1] == "!"}
+    monkeypatch.setattr(yaml.SafeLoader, "yaml_constructors", plain)  # plain xacro's, earlier
+    pkg = _pkg(tmp_path)
+    (pkg / "a.yaml").write_text("a: !degrees 180\n")
+    assert 'name="3.14159' in expand(_robot(pkg, name="${xacro.load_yaml('a.yaml').a}"))
+    with pytest.raises(yaml.constructor.ConstructorError, match="!degrees"):
+        yaml.safe_load("x: !degrees python.len([1])")
+
+
+def test_the_docs_state_the_bounds():
+    text = (REPO / "docs" / "guide" / "bring_your_model.md").read_text(encoding="utf-8")
+    for n in (
+        xacro_bounds.MAX_TEXT,
+        xacro_bounds.MAX_ITEMS,
+        xacro_bounds.MAX_MACRO_CALLS,
+        xacro_bounds.MAX_EXPANSION_BYTES,
+    ):
+        assert f"{n:,}" in text, n
+    assert f"| {xacro_bounds.MAX_SECONDS:g} s |" in text
+    assert xacro_bounds.MAX_INT == 10**100 and "10**100" in text

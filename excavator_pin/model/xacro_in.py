@@ -205,6 +205,10 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     }
     subst = {"_eval_find": find, "_eval": eval_arg_expr, "_eval_env": env, "_eval_optenv": optenv}
     saved = [(m, k, getattr(m, k)) for m, new in ((xacro, module), (sa, subst)) for k in new]
+    # load_yaml adds xacro's unit tags (``!degrees EXPR``, evaluated) to PyYAML's SafeLoader for
+    # the whole process: taken away again afterwards
+    loader = _safe_loader()
+    tags = dict(vars(loader).get("yaml_constructors") or {}) if loader else None
     for m, new in ((xacro, module), (sa, subst)):
         for k, v in new.items():
             setattr(m, k, v)
@@ -213,6 +217,19 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     finally:
         for m, k, v in saved:
             setattr(m, k, v)
+        if loader is not None and "yaml_constructors" in vars(loader):
+            if tags:
+                loader.yaml_constructors = tags
+            else:  # it had no table of its own: inherits SafeConstructor's again
+                del loader.yaml_constructors
+
+
+def _safe_loader():
+    try:
+        import yaml
+    except ImportError:
+        return None
+    return yaml.SafeLoader
 
 
 def _model_error(exc: BaseException) -> ExcavatorModelError | None:
