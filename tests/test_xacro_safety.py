@@ -413,3 +413,9 @@ def test_the_docs_state_the_bounds():
         assert f"{n:,}" in text, n
     assert f"| {xacro_bounds.MAX_SECONDS:g} s |" in text
     assert xacro_bounds.MAX_INT == 10**100 and "10**100" in text
+
+
+@pytest.mark.parametrize("name", ["..", "../etc", "a/b"])
+def test_find_takes_package_names_only(tmp_path, name):
+    with pytest.raises(ExcavatorModelError, match="is not a package name"):
+        expand(_robot(_pkg(tmp_path), f'<link name="$(find {name})"/>'))

@@ -263,6 +263,8 @@ def expand(
     found: dict[str, Path] = {}
 
     def find(name: str) -> str:
+        if not re.fullmatch(r"\w[\w.-]*", name):  # no "..", no "a/b"
+            raise ExcavatorModelError(f"{path}: $(find {name}): {name!r} is not a package name")
         cand = packages.get(name)
         if cand is None:
             for r in roots:
