@@ -64,6 +64,15 @@ PAYLOADS = {
     "walrus": "(f := python.len)",
     "starred": "[*python.vars(python.len)]",
     "double_star": "python.dict(**python.vars(python.len))",
+    "vars_inside_a_list_to_map": (
+        "python.list(python.map(python.list, python.map(python.map, [python.vars], [[xacro]])))"
+    ),
+    "range_inside_a_list_to_map": (
+        "python.list(python.map(python.list, python.map(python.map, [python.range], [[10**9]])))"
+    ),
+    "vars_from_a_copied_namespace": (
+        "python.list(python.map(python.dict(python)['vars'], [python.type]))"
+    ),
     "private_name": "math._x",
     "method_of_a_string": "'touch M'.split()",
     "closure": "xacro.fatal.__closure__",

@@ -77,6 +77,10 @@ _COMPARE: dict[type, Callable] = {
     ast.Is: lambda a, b: a is b,
     ast.IsNot: lambda a, b: a is not b,
 }
+_NODES = frozenset(
+    "Expression Constant Name Attribute Subscript Slice List Tuple Set Dict BoolOp UnaryOp "
+    "IfExp Compare BinOp Call".split()
+)
 _SEQUENCES = (str, list, tuple)
 _FORMAT_WIDTH = re.compile(r"%[-#0 +]*(\*|\d+)?(?:\.(\*|\d+))?")
 
@@ -109,10 +113,9 @@ class _Eval:
         if self.depth > _MAX_DEPTH:
             self.refuse(f"nested more than {_MAX_DEPTH} deep")
         try:
-            method = getattr(self, "_" + type(node).__name__, None)
-            if method is None:
+            if type(node).__name__ not in _NODES:
                 self.refuse(f"{_describe(node)} is not allowed in a model file")
-            return method(node)
+            return getattr(self, "_" + type(node).__name__)(node)
         finally:
             self.depth -= 1
 
@@ -249,11 +252,11 @@ class _Eval:
                 self.refuse("'**' arguments")
             kwargs[k.arg] = self(k.value)
         for a in (*args, *kwargs.values()):
-            if callable(a) and self.calls.get(id(a), (None, 1))[1] is not None:
-                name = getattr(a, "__name__", type(a).__name__)
-                self.refuse(f"passing the function {name!r} as an argument")
             if size(a) > MAX_TEXT:
                 self.refuse(f"an argument of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
+            if (f := self._passed_function(a)) is not None:
+                name = getattr(f, "__name__", type(f).__name__)
+                self.refuse(f"passing the function {name!r} to another")
         if entry[1] is not None and (why := entry[1](*args, **kwargs)):
             self.refuse(why, "size")
         try:
@@ -261,6 +264,24 @@ class _Eval:
         except OverflowError:
             self.refuse("a number overflows", "number")
         return self.text(self.number(v, *args))
+
+    def _passed_function(self, value):
+        """A function in ``value`` (or its items) that may not be handed to another function
+        (``map``, ``filter``, ``key=``): one not callable from here, or one that is only after a
+        check of its arguments (``range``)."""
+        stack = [value]
+        while stack:
+            v = stack.pop()
+            if callable(v):
+                entry = self.calls.get(id(v))
+                if entry is None or entry[0] is not v or entry[1] is not None:
+                    return v
+            elif isinstance(v, (list, tuple, set, frozenset)):
+                stack.extend(v)
+            elif isinstance(v, dict) and not hasattr(v, "root"):  # a xacro table: keys only
+                stack.extend(v.keys())
+                stack.extend(v.values())
+        return None
 
 
 def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tuple]:
