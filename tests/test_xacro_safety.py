@@ -245,10 +245,11 @@ BIG_EXPRESSIONS = {
     "'%1000000000s' % 1": "size",
     "math.factorial(10**6)": "expression",
     "int(1e300)": "number",
+    "1" + "+1" * 10_000: "size",
 }
 
 
-@pytest.mark.parametrize("expr", sorted(BIG_EXPRESSIONS))
+@pytest.mark.parametrize("expr", sorted(BIG_EXPRESSIONS), ids=lambda e: e[:24])
 def test_a_huge_value_is_refused_before_it_is_computed(tmp_path, expr):
     _refused(_robot(_pkg(tmp_path), name="${" + expr + "}"), BIG_EXPRESSIONS[expr])
 
@@ -414,6 +415,7 @@ def test_no_unit_tag_is_left_on_pyyamls_safe_loader(tmp_path, monkeypatch):
 def test_the_docs_state_the_bounds():
     text = (REPO / "docs" / "guide" / "bring_your_model.md").read_text(encoding="utf-8")
     for n in (
+        xacro_bounds.MAX_EXPRESSION,
         xacro_bounds.MAX_TEXT,
         xacro_bounds.MAX_ITEMS,
         xacro_bounds.MAX_MACRO_CALLS,

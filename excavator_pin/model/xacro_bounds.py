@@ -15,6 +15,7 @@ from .urdf_tree import MAX_URDF_BYTES
 
 __all__ = [
     "MAX_EXPANSION_BYTES",
+    "MAX_EXPRESSION",
     "MAX_INT",
     "MAX_ITEMS",
     "MAX_MACRO_CALLS",
@@ -25,6 +26,8 @@ __all__ = [
     "size",
 ]
 
+#: the longest expression that is parsed at all [characters]
+MAX_EXPRESSION = 10_000
 #: the longest string (or printed value) one expression may produce [characters]
 MAX_TEXT = 1_000_000
 #: the most items of a list, tuple or range one expression may build

@@ -19,7 +19,16 @@ import math
 import re
 from collections.abc import Callable, Mapping
 
-from .xacro_bounds import CHECKS, MAX_INT, MAX_ITEMS, MAX_TEXT, Budget, short, size
+from .xacro_bounds import (
+    CHECKS,
+    MAX_EXPRESSION,
+    MAX_INT,
+    MAX_ITEMS,
+    MAX_TEXT,
+    Budget,
+    short,
+    size,
+)
 
 __all__ = ["FUNCTIONS", "MATH", "calls_of", "evaluate"]
 
@@ -341,8 +350,10 @@ def evaluate(expr, symbols, budget: Budget, calls: Mapping[int, tuple] | None = 
     if not isinstance(expr, str):
         raise TypeError(f"expression must be a string, not {type(expr).__name__}")
     budget.tick()
-    tree = ast.parse(expr.strip(), "<expression>", mode="eval")
     ev = _Eval(expr, symbols, budget, budget.calls if calls is None else calls)
+    if len(expr) > MAX_EXPRESSION:
+        ev.refuse(f"longer than {MAX_EXPRESSION:,} characters", "size", MAX_EXPRESSION)
+    tree = ast.parse(expr.strip(), "<expression>", mode="eval")
     value = ev(tree)
     n = size(value)
     if n > MAX_TEXT:
