@@ -10,9 +10,13 @@ Expanded with the ``xacro`` package from PyPI, standalone (no ROS installation):
   (the loader resolves the others within its package roots, :mod:`.urdf_meshes`);
 - xacro arguments (``<xacro:arg>``) take ``args`` (``--xacro-arg NAME=VALUE``).
 
-The loader's limits hold: the xacro file and every file it includes must lie inside the file's
-own package (or folder) or a package root, each at most :data:`~.urdf_tree.MAX_URDF_BYTES`;
-the expanded URDF is checked like any other. It is written to a temporary file of this process
+A model file is data, never code: ``${…}`` and ``$(eval …)`` are evaluated by
+:mod:`.xacro_eval` (an AST whitelist, not Python's ``eval``), ``$(env NAME)`` is refused and
+``$(optenv NAME DEFAULT)`` is DEFAULT, and the expansion is bounded while it runs
+(:mod:`.xacro_bounds`). The loader's limits hold: the xacro file and every file it includes or
+``load_yaml`` reads must lie, symlinks resolved, inside the file's own package (or folder) or a
+package root, each at most :data:`~.urdf_tree.MAX_URDF_BYTES`; the expanded URDF is checked
+like any other. It is written to a temporary file of this process
 (:func:`expand_to_file`), which the loader reads; the CLI copies it beside the outputs.
 """
 
@@ -105,7 +109,7 @@ def _env_arg_symbols(context, find):
 @contextlib.contextmanager
 def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     """xacro's ``$(find)`` through ``find``; its file reads kept inside ``allowed``; its
-    expressions through :func:`.xacro_eval.evaluate`, within a :class:`.xacro_eval.Budget`."""
+    expressions through :func:`.xacro_eval.evaluate`, within a :class:`.xacro_bounds.Budget`."""
     from xacro import substitution_args as sa
 
     budget = Budget(path, calls_of(xacro._global_symbols))
