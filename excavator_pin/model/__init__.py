@@ -1,17 +1,19 @@
 """The machine: the parametric design → URDF, the loader with its roles, and the kinematics.
 
-Holds the design (:mod:`.parts`: rigid part shapes and their mass properties; :mod:`.design`:
-a frozen :class:`~.design.ExcavatorDesign` whose parts carry the masses; :mod:`.urdf_writer`:
-its URDF and hydraulic sidecar, ``python -m excavator_pin.model.design``), the loaded machine
-(:mod:`.excavator`: :class:`~.excavator.Excavator`, the Pinocchio model with its roles, and
-the segment table; :mod:`.urdf_checks`: the checks of a user's file; :mod:`.loader`:
-``load(path, roles)``) and the kinematics (:mod:`.kinematics`: tip pose, outer coordinates,
-inverse kinematics; :mod:`.working_range`: the working range and its ISO 7135 figures).
+Holds the design (:mod:`.parts`: rigid part shapes and their mass properties; :mod:`.design`: a
+frozen :class:`~.design.ExcavatorDesign` whose parts carry the masses; :mod:`.urdf_writer`: its
+URDF and hydraulic sidecar, ``python -m excavator_pin.model.design``), the loaded machine
+(:mod:`.excavator`: :class:`~.excavator.Excavator`, the Pinocchio model with its roles, and the
+segment table; :mod:`.urdf_checks`: the checks of a user's file; :mod:`.loader`:
+``load(path, roles)``; :mod:`.xacro_in`: a ``.xacro`` expanded, its expressions evaluated as
+data by :mod:`.xacro_eval` within the bounds of :mod:`.xacro_bounds`) and the kinematics
+(:mod:`.kinematics`: tip pose, outer coordinates, inverse kinematics; :mod:`.working_range`: the
+working range and its ISO 7135 figures).
 
 May import: Pinocchio, yourdfpy, numpy, contourpy (the working range's outline), xacro (a
-``.xacro`` model), trimesh (mesh mass properties, estimate-inertia only) and
-:mod:`excavator_pin.errors`. Nothing here imports the procedures (``cycle``, ``workspace``),
-the drives or the views.
+``.xacro`` model; PyYAML, its dependency, only to take xacro's YAML tags off again), trimesh
+(mesh mass properties, estimate-inertia only) and :mod:`excavator_pin.errors`. Nothing here
+imports the procedures (``cycle``, ``workspace``), the drives or the views.
 """
 
 from .excavator import DEFAULT_ROLES, FRAME_ROLES, JOINT_ROLES, Excavator, Segment
