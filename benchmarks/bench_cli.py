@@ -5,17 +5,19 @@ In one run, best of several repetitions each:
 - imports: a fresh interpreter importing the command line and building its parser (what every
   command pays before it starts), beside a bare interpreter start; "eager" adds what the old
   top-level import loaded for every command (pandas, matplotlib, meshcat);
-- ``simulate()``: loading the model and the task, the simulation, the working-range envelope
-  and the speed characters (figure 2b);
-- drives: cylinder, pump and stability states over the cycle (:func:`cycle_drives`) and their
-  cycle.csv columns;
+- ``run_cycle()``: loading the model and the task, the cycle pipeline's stages (the
+  simulation, the drives, the limits; :func:`~excavator_pin.pipeline.run_cycle`), and the
+  cycle.csv table;
 - CSV: cycle.csv written by the old pandas writer (``to_csv(float_format="%.10g")``, 10
   digits) and by the new one (:func:`~excavator_pin.pipeline.csvfile.write_csv`, every digit);
-- figures: the seven figures drawn one after the other, and shared as the command shares them
-  (:class:`~excavator_pin.pipeline.background.Background`: the drive figures and figure 2b in a
-  forked child while this process draws figure 2 a, c, d);
+- figures: the seven figures drawn one after the other
+  (:func:`~excavator_pin.pipeline.save.cycle_figures`), and the files and figures as the
+  command writes them (:func:`~excavator_pin.pipeline.write`: the drive figures and figure 2b
+  in a forked child while this process writes the files and draws figure 2 a, c, d);
 - total: the whole command, ``python -m excavator_pin simulate --out DIR``, wall clock and
-  the CPU time (user + system) it used; the machine's load shows in the wall clock only.
+  the CPU time (user + system) it used; the machine's load shows in the wall clock only;
+  beside it the bare API call in a fresh interpreter (``import excavator_pin as ep;
+  ep.simulate(ep.load())``) and the ratio of the two (issue 19 asks for at most 2).
 
 Run: ``.venv/bin/python benchmarks/bench_cli.py [REPEAT]``.
 """
@@ -93,43 +95,25 @@ def main(repeat: int = 5) -> None:
 
     import numpy as np
 
-    from excavator_pin.cli.simulate import CHILD_FIGURES
-    from excavator_pin.cycle.dynamics import simulate
-    from excavator_pin.cycle.figures import CYCLE_FIGURES, save_cycle_figures
-    from excavator_pin.cycle.joint_trajectory import compare_characters
-    from excavator_pin.cycle.results import cycle_table
-    from excavator_pin.cycle.task_file import load_task
-    from excavator_pin.drives.cycle_drives import (
-        cycle_drives,
-        drive_columns,
-        save_cycle_drive_figures,
-    )
     from excavator_pin.model.loader import load
-    from excavator_pin.model.working_range import envelope
-    from excavator_pin.pipeline.background import Background
+    from excavator_pin.pipeline import run_cycle, write
     from excavator_pin.pipeline.csvfile import write_csv
+    from excavator_pin.pipeline.save import cycle_figures
 
     state = {}
 
-    def run_simulate():
-        exc = load()
-        task = load_task(None)
-        state.update(
-            exc=exc,
-            result=simulate(exc, task),
-            env=envelope(exc, task.dig.swing),
-            characters=compare_characters(exc, task),
-        )
+    def run_simulate():  # the pipeline's stages: task, cycle, drives, limits (no figures)
+        state["run"] = run_cycle(load())
 
     t_sim = best(run_simulate, repeat)
-    exc, result, env, characters = (state[k] for k in ("exc", "result", "env", "characters"))
+    run = state["run"]
+    result = run.result
 
-    def run_drives():
-        state["drives"] = cycle_drives(exc, result)
-        state["table"] = cycle_table(result, drive_columns(state["drives"]))
+    def run_table():
+        state["table"] = result.to_dataframe()
 
-    t_drives = best(run_drives, repeat)
-    drives, table = state["drives"], state["table"]
+    t_drives = best(run_table, repeat)
+    table = state["table"]
     tmp = Path(tempfile.mkdtemp(prefix="bench_cli-"))
     t_csv_old = best(
         lambda: table.to_csv(tmp / "old.csv", index=False, float_format="%.10g"), repeat
@@ -142,23 +126,22 @@ def main(repeat: int = 5) -> None:
         )
     exact = np.array_equal(back, table.to_numpy(), equal_nan=True)
 
-    def figures_serial():
-        save_cycle_figures(result, tmp / "serial", env, characters)
-        save_cycle_drive_figures(exc, drives, tmp / "serial")
+    def figures_serial():  # every figure in this process, one after the other
+        cycle_figures(run, tmp / "serial")
 
-    def figures_background():  # the command's split (cli/simulate.py)
-        def in_child():
-            save_cycle_figures(result, tmp / "bg", env, characters, names=CHILD_FIGURES)
-            return save_cycle_drive_figures(exc, drives, tmp / "bg")
+    def figures_background():  # pipeline.write: the command's split, with the files
+        write(run, tmp / "bg")
 
-        with Background(in_child) as bg:
-            rest = [n for n in CYCLE_FIGURES if n not in CHILD_FIGURES]
-            save_cycle_figures(result, tmp / "bg", env, characters, names=rest)
-            bg.result()
-
-    figures_serial()  # warm: fonts, caches
+    figures_serial()  # warm: fonts, caches, the characters of figure 2b
     t_fig_serial = best(figures_serial, max(2, repeat // 2))
     t_fig_bg = best(figures_background, max(2, repeat // 2))
+    bare = min(
+        _python(
+            "import time; t = time.perf_counter(); import excavator_pin as ep; "
+            "ep.simulate(ep.load()); print(time.perf_counter() - t)"
+        )
+        for _ in range(repeat)
+    )
 
     runs = [_command(tmp / "command") for _ in range(repeat)]
     wall, cpu = min(r[0] for r in runs), min(r[1] for r in runs)
@@ -173,10 +156,10 @@ def main(repeat: int = 5) -> None:
     rows = [
         ("interpreter start", start_wall, start_wall),
         ("imports + parser: eager | lazy", imports_old, imports),
-        ("simulate() + envelope + characters", t_sim, t_sim),
-        ("drives + cycle table", t_drives, t_drives),
+        ("run_cycle(): cycle, drives, limits", t_sim, t_sim),
+        ("cycle table", t_drives, t_drives),
         ("cycle.csv: pandas %.10g | write_csv", t_csv_old, t_csv_new),
-        ("figures: serial | background", t_fig_serial, t_fig_bg),
+        ("figures: serial | pipeline.write", t_fig_serial, t_fig_bg),
     ]
     print(f"{'':<38}{'old [s]':>9}{'share':>8}{'new [s]':>10}{'share':>8}{'new/old':>9}")
     for name, old, new in rows:
@@ -188,6 +171,10 @@ def main(repeat: int = 5) -> None:
         f"{'sum of the parts':<38}{old_sum:9.3f}{'':8}{new_sum:10.3f}{'':8}{new_sum / old_sum:9.2f}"
     )
     print(f"the whole command (new): {wall:.3f} s wall clock, {cpu:.3f} s CPU")
+    print(
+        f"the bare API call in a fresh interpreter (import excavator_pin; ep.simulate(ep.load()))"
+        f": {bare:.3f} s; the command is {wall / bare:.2f} × that"
+    )
     print(f"write_csv reads back bit for bit: {exact}")
 
 
