@@ -72,6 +72,7 @@ if TYPE_CHECKING:
         outer_coordinates,
         tip_position,
     )
+    from .pipeline import CycleRun, run_cycle
     from .simulation import simulate
     from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
 
@@ -89,6 +90,8 @@ _SOURCES = {
     "fit_task": ".cycle",
     "load_task": ".cycle",
     "simulate": ".simulation",
+    "CycleRun": ".pipeline",
+    "run_cycle": ".pipeline",
     "trajectory": ".cycle",
     "DriveStates": ".drives",
     "Footprint": ".drives",
@@ -137,6 +140,7 @@ _SOURCES = {
 
 __all__ = [
     "CycleResult",
+    "CycleRun",
     "CycleSummary",
     "DEFAULT_ROLES",
     "DiggingForce",
@@ -184,6 +188,7 @@ __all__ = [
     "mass_warnings",
     "outer_coordinates",
     "retime",
+    "run_cycle",
     "simulate",
     "stability",
     "static_moments",
