@@ -41,7 +41,48 @@ class GridError(ExcavatorPinError):
 
 
 class UnreachableError(TaskError):
-    """An outer-coordinate target lies outside what the chain can reach within its limits."""
+    """An outer-coordinate target lies outside what the chain can reach within its limits.
+
+    Typed fields a caller may act on (:func:`excavator_pin.fit_task` does; nothing parses the
+    message): ``key``, the task-file key of the target that failed (``"dig.depth_m"``,
+    ``"dig.radius_m"``, ``"dig.end_cutting_angle_rad"``, ``"unload.radius_m"``; None when the
+    target is not one key); ``value``, its value; ``nearest``, the nearest value that can be
+    reached, where it is known; ``limit``, the bound that was passed, where there is one."""
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        key: str | None = None,
+        value: object = None,
+        nearest: float | None = None,
+        limit: float | None = None,
+    ):
+        super().__init__(message)
+        self.key, self.value, self.nearest, self.limit = key, value, nearest, limit
+
+    def with_prefix(self, prefix: str) -> UnreachableError:
+        """The same error with ``prefix`` before its message (a task file's name, its keys)."""
+        return UnreachableError(
+            f"{prefix}{self}",
+            key=self.key,
+            value=self.value,
+            nearest=self.nearest,
+            limit=self.limit,
+        )
+
+    def __reduce__(self):
+        fields = {
+            "key": self.key,
+            "value": self.value,
+            "nearest": self.nearest,
+            "limit": self.limit,
+        }
+        return (_unreachable, (str(self), fields))
+
+
+def _unreachable(message: str, fields: dict) -> UnreachableError:
+    return UnreachableError(message, **fields)
 
 
 class HydraulicsError(ExcavatorPinError):

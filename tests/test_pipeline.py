@@ -223,3 +223,24 @@ def test_no_stage_is_assembled_outside_the_pipeline():
             if re.search(rf"(?<![\w.]){re.escape(stage)}", text) and rel not in allowed:
                 found.append(f"{rel}: {stage}")
     assert not found, found
+
+
+def test_unreachable_errors_carry_typed_fields(tmp_path):
+    """fit_task decides what to move from the error's typed fields, never from its text; the
+    fields survive the pickling that carries errors back from Dask workers."""
+    import inspect
+    import pickle
+
+    from excavator_pin.cycle import fit
+
+    (tmp_path / "m").mkdir()
+    exc = ep.load(write_machines(tmp_path / "m")["excavator_20t"])
+    with pytest.raises(ep.UnreachableError) as info:
+        ep.trajectory(exc)
+    err = info.value
+    assert (err.key, err.value) == ("dig.depth_m", 0.3) and 0 < err.nearest < 0.3
+    back = pickle.loads(pickle.dumps(err))
+    assert (back.key, back.value, back.nearest, str(back)) == (err.key, 0.3, err.nearest, str(err))
+    wrapped = fit.nearest_feasible(exc, ep.load_task(), err)
+    assert wrapped.key == "dig.depth_m" and "nearest feasible: dig.depth_m: 0.3 → " in str(wrapped)
+    assert "str(err)" not in inspect.getsource(fit.propose)

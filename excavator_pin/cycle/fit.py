@@ -71,7 +71,10 @@ def nearest_feasible(
         changes = ()
     if not changes:
         return err
-    return UnreachableError(f"{err}; nearest feasible: {'; '.join(changes)} (--fit-task uses it)")
+    message = f"{err}; nearest feasible: {'; '.join(changes)} (--fit-task uses it)"
+    return UnreachableError(
+        message, key=err.key, value=err.value, nearest=err.nearest, limit=err.limit
+    )
 
 
 def _runs(exc: Excavator, task: Task, swing_torque=None) -> None:
@@ -85,11 +88,11 @@ def _runs(exc: Excavator, task: Task, swing_torque=None) -> None:
 def propose(exc: Excavator, task: Task, err: UnreachableError) -> tuple[Task, str] | None:
     """The task with the failing target moved to its nearest feasible value and the change
     (``key: old → new``), or None when ``err`` names no target this can move."""
-    d, u, msg = task.dig, task.unload, str(err)
-    if getattr(err, "key", None) == "dig.depth_m":
+    d, u = task.dig, task.unload
+    if err.key == "dig.depth_m" and err.nearest is not None:
         new = float(err.nearest)
         return task.replace(dig=replace(d, depth=new)), f"dig.depth_m: {d.depth:g} → {new:.4g}"
-    if "dig (radius_m" in msg and d.kinematics == "arm_and_bucket":
+    if err.key == "dig.radius_m" and d.kinematics == "arm_and_bucket":
         for r in _nearest_first(d.radius, 0.01, 300):
             try:
                 kin.inverse(exc, r, d.surface_height, d.cutting_angle, d.swing)
@@ -97,12 +100,12 @@ def propose(exc: Excavator, task: Task, err: UnreachableError) -> tuple[Task, st
                 continue
             return task.replace(dig=replace(d, radius=r)), f"dig.radius_m: {d.radius:g} → {r:.4g}"
         return None
-    if "dig.end_cutting_angle_rad" in msg and not isinstance(d.end_cutting_angle, str):
+    if err.key == "dig.end_cutting_angle_rad" and not isinstance(d.end_cutting_angle, str):
         new = replace(d, end_cutting_angle="curled")
         return task.replace(
             dig=new
         ), f"dig.end_cutting_angle_rad: {d.end_cutting_angle:g} → 'curled'"
-    if msg.split(": ", 1)[-1].startswith("unload ("):
+    if err.key == "unload.radius_m":
         best = None
         for dr in _nearest_first(0.0, 0.05, 40):
             for dz in _nearest_first(0.0, 0.05, 40):

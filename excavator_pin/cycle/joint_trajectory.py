@@ -121,10 +121,12 @@ def _phase_times(task: Task, T: float) -> dict[tuple[str, str], tuple[float, flo
 
 
 def _ik(exc: Excavator, r, z, psi, swing, keys: str, src: str) -> np.ndarray:
+    """The pose of the start of the cut; out of reach, an error whose ``key`` is
+    ``dig.radius_m`` (what :func:`~.fit.fit_task` moves)."""
     try:
         return kin.inverse(exc, r, z, psi, swing)
     except UnreachableError as err:
-        raise UnreachableError(f"{src}: {keys}: {err}") from None
+        raise UnreachableError(f"{src}: {keys}: {err}", key="dig.radius_m", value=r) from None
 
 
 def _dig_poses(
@@ -157,14 +159,18 @@ def _dig_poses(
             raise UnreachableError(
                 f"{src}: dig.end_cutting_angle_rad = {portable.describe(d.end_cutting_angle)}: the "
                 f"bucket stops with its tip below the surface; curl further (to "
-                f"{_wrap(-math.pi - psi0):.3f} rad or beyond)"
+                f"{_wrap(-math.pi - psi0):.3f} rad or beyond)",
+                key="dig.end_cutting_angle_rad",
+                value=d.end_cutting_angle,
             )
         if not ch.lower[3] - 1e-12 <= b[3] <= ch.upper[3] + 1e-12:
             raise UnreachableError(
                 f"{src}: dig.end_cutting_angle_rad = "
                 f"{portable.describe(d.end_cutting_angle)}: the bucket joint would need "
                 f"{b[3]:.3f} rad, outside its limits [{ch.lower[3]:.3f}, "
-                f"{ch.upper[3]:.3f}] rad"
+                f"{ch.upper[3]:.3f}] rad",
+                key="dig.end_cutting_angle_rad",
+                value=d.end_cutting_angle,
             )
         return a, b, 0.0
     a = _ik(
@@ -238,7 +244,7 @@ def _dig_poses(
         try:
             a1, assist = solve_assist(evaluate, cand[ok], depth[ok], a, ch, d)
         except UnreachableError as err:
-            raise UnreachableError(f"{src}: {err}") from None
+            raise err.with_prefix(f"{src}: ") from None
         b = a.copy()
         b[2] = a1
         b[3] = evaluate(a1)[2][0]
@@ -250,22 +256,24 @@ def _dig_poses(
             if len(feasible)
             else "none: no arm angle brings the tip back to the surface"
         )
-        err = UnreachableError(
+        near = None
+        pair = ok[:-1] & ok[1:]  # neighbouring candidates between which a root is found
+        if pair.any():  # the nearest feasible depth, 0.1 mm inside the range, for fit_task
+            lo = np.minimum(depth[:-1], depth[1:])[pair]
+            hi = np.maximum(depth[:-1], depth[1:])[pair]
+            nears = np.clip(d.depth, np.ceil(lo * 1e4) / 1e4, np.floor(hi * 1e4) / 1e4)
+            near = float(nears[np.argmin(np.abs(nears - d.depth))])
+        raise UnreachableError(
             f"{src}: dig.depth_m = {d.depth:g} m cannot be reached: with "
             f"the cut starting at dig.radius_m = {d.radius:g} m, "
             f"dig.cutting_angle_rad = {d.cutting_angle:g} and ending at "
             f"dig.end_cutting_angle_rad = {portable.describe(d.end_cutting_angle)} with the "
             f"tip back on the surface, the depths possible are {rng}"
-            + ("" if d.boom_assist else "; dig.boom_assist = true lets the boom lower")
+            + ("" if d.boom_assist else "; dig.boom_assist = true lets the boom lower"),
+            key="dig.depth_m",
+            value=d.depth,
+            nearest=near,
         )
-        pair = ok[:-1] & ok[1:]  # neighbouring candidates between which a root is found
-        if pair.any():  # the nearest feasible depth, 0.1 mm inside the range, for fit_task
-            lo = np.minimum(depth[:-1], depth[1:])[pair]
-            hi = np.maximum(depth[:-1], depth[1:])[pair]
-            near = np.clip(d.depth, np.ceil(lo * 1e4) / 1e4, np.floor(hi * 1e4) / 1e4)
-            err.key = "dig.depth_m"
-            err.nearest = float(near[np.argmin(np.abs(near - d.depth))])
-        raise err
     a1 = min(roots, key=lambda x: abs(x - a[2]))
     b = a.copy()
     b[2] = a1

@@ -152,12 +152,18 @@ def end_of_discharge(exc: Excavator, task: Task) -> np.ndarray:
         try:
             return kin.inverse(exc, u.radius, u.height, u.cutting_angle, u.swing)
         except UnreachableError as err:
-            raise UnreachableError(f"{task.source}: {keys}: {err}") from None
+            raise UnreachableError(
+                f"{task.source}: {keys}: {err}", key="unload.radius_m", value=u.radius
+            ) from None
     k = bucket_joint(exc, u.cutting_angle, u.bucket_margin, "unload.bucket_margin_rad")
     try:
         return unload_pose(exc, u.radius, u.height, k, u.swing)
     except UnreachableError as err:
-        raise UnreachableError(f"{task.source}: {keys} = {u.cutting_angle!r}: {err}") from None
+        raise UnreachableError(
+            f"{task.source}: {keys} = {u.cutting_angle!r}: {err}",
+            key="unload.radius_m",
+            value=u.radius,
+        ) from None
 
 
 def curl_to(exc: Excavator, pose: np.ndarray, angle, margin: float = 0.0) -> np.ndarray:
