@@ -41,13 +41,13 @@ from typing import TYPE_CHECKING
 from .compare_figures import figures
 from .cycle.results import CycleResult
 from .cycle.task import Task
-from .cycle.task_file import load_task
 from .drives.source import SIDECAR, HydraulicsSource
-from .errors import ExcavatorModelError, TaskError, UnreachableError
+from .errors import ExcavatorModelError, UnreachableError
 from .model import working_range
 from .model.excavator import JOINT_ROLES, Excavator
 from .model.loader import load
 from .pipeline import CycleRun, run_cycle
+from .pipeline.run import as_task
 
 if TYPE_CHECKING:  # imported where used: pandas and matplotlib are slow to import
     import pandas as pd
@@ -143,16 +143,6 @@ def _excavator(label: str, model) -> Excavator:
     )
 
 
-def _task(task: Task | str | Path | None) -> Task:
-    if task is None or isinstance(task, (str, Path)):
-        return load_task(task)
-    if isinstance(task, Task):
-        return task
-    raise TaskError(
-        f"task must be a Task, a TOML path or None (the default cycle), got {type(task).__name__}"
-    )
-
-
 def run_models(
     models: Mapping[str, str | Path | Excavator],
     task: Task | str | Path | None = None,
@@ -185,7 +175,7 @@ def run_models(
         raise ExcavatorModelError(
             f"give one hydraulics per model: {len(models)} models, {len(hydraulics)} given"
         )
-    task = _task(task)
+    task = as_task(task)
     runs = []
     for (label, model), hyd in zip(models.items(), hydraulics, strict=True):
         exc = _excavator(str(label), model)

@@ -38,7 +38,7 @@ from ..energy.balance import EnergyAudit, energy_audit
 from ..errors import DriveLimitError, TaskError, UnreachableError
 from ..model.excavator import Excavator
 
-__all__ = ["CycleRun", "run_cycle", "wants_energy"]
+__all__ = ["CycleRun", "as_task", "run_cycle", "wants_energy"]
 
 
 def wants_energy(hyd: Hydraulics | None) -> bool:
@@ -89,7 +89,8 @@ class CycleRun:
         return (*self.result.summary.warnings, *limits)
 
 
-def _task(task: Task | str | Path | None) -> Task:
+def as_task(task: Task | str | Path | None) -> Task:
+    """A Task as given, read from a task file, or the default task (None)."""
     if task is None or isinstance(task, (str, Path)):
         return load_task(task)
     if isinstance(task, Task):
@@ -137,7 +138,7 @@ def run_cycle(
             "retime needs the drives' limits: give a model with a hydraulic sidecar or a "
             "sidecar file (--hydraulics FILE)"
         )
-    task = _task(task)
+    task = as_task(task)
     ground = _ground(slope)
     if ground is not None:
         task = task.replace(ground=ground)
