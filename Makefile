@@ -60,6 +60,10 @@ docs: install-test
 test: lint docs
 	EXCAVATOR_PIN_LOCK=$(LOCK) $(PY) -m pytest
 
+# the quick loop: the suite without the tests of tests/slow_tests.txt (every module still runs)
+test-fast: install-test
+	EXCAVATOR_PIN_LOCK=$(LOCK) $(PY) -m pytest -q -m "not slow"
+
 # the whole suite on the newest releases pyproject.toml allows, in a venv of its own: a
 # dependency's new release that breaks the package shows here before a user meets it
 test-latest:

@@ -107,3 +107,26 @@ def make_massless_beyond(model, joint_id: int) -> None:
             jj = model.parents[jj]
         if jj == joint_id:
             model.inertias[j] = pin.Inertia.Zero()
+
+
+#: tests/slow_tests.txt: the node ids of the tests `make test-fast` leaves out
+SLOW_TESTS = frozenset(
+    line.strip()
+    for line in (REPO / "tests" / "slow_tests.txt").read_text().splitlines()
+    if line.strip() and not line.startswith("#")
+)
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "slow: over 3 s on a 2-core machine (tests/slow_tests.txt); make test-fast skips"
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark the tests listed in tests/slow_tests.txt (a name without [parameters] marks every
+    case) ``slow``: ``make test-fast`` is ``pytest -m 'not slow'``."""
+    for item in items:
+        nodeid = item.nodeid
+        if nodeid in SLOW_TESTS or nodeid.split("[", 1)[0] in SLOW_TESTS:
+            item.add_marker(pytest.mark.slow)
