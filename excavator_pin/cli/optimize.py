@@ -38,7 +38,14 @@ def run(args) -> int:
     study = load_study(args.study_file)
     cache = Path(args.cache) if args.cache else default_cache(args.out)
     with output_dir(args.out, OUTPUTS) as tmp:
-        opt = optimize(study, tmp, workers=args.workers, scheduler=args.scheduler, cache=cache)
+        opt = optimize(
+            study,
+            tmp,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            cache=cache,
+            connect_timeout=args.connect_timeout,
+        )
         opt.pareto.to_parquet(tmp / "pareto.parquet", index=False)
         opt.history.to_parquet(tmp / "history.parquet", index=False)
         (tmp / "pareto").mkdir(exist_ok=True)

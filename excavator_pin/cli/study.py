@@ -10,13 +10,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..study.cluster import CONNECT_TIMEOUT, MAX_CONNECT_TIMEOUT
 from . import CliError, add_out_arg, check_out, output_dir
 
 OUTPUTS = ("results.parquet", "summary.json", "figures")
 
 
 def add_cluster_args(p) -> None:
-    """``--workers``, ``--scheduler``, ``--cache``, ``--no-progress`` (study and optimize)."""
+    """``--workers``, ``--scheduler``, ``--connect-timeout``, ``--cache``, ``--no-progress``
+    (study and optimize)."""
     p.add_argument(
         "--workers",
         type=int,
@@ -29,7 +31,15 @@ def add_cluster_args(p) -> None:
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="a running Dask scheduler to use instead, e.g. tcp://10.0.0.5:8786",
+        help="a running Dask scheduler to use instead, e.g. tcp://10.0.0.5:8786; only one you "
+        "trust: Dask's protocol carries pickles, a hostile scheduler runs code here",
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=float,
+        default=CONNECT_TIMEOUT,
+        metavar="S",
+        help="seconds to reach --scheduler and hear its answer",
     )
     p.add_argument(
         "--cache",
@@ -61,6 +71,9 @@ def check_cluster_args(args) -> None:
         raise CliError(f"--workers {args.workers}: give 0 (this process) or more workers")
     if args.workers is not None and args.scheduler is not None:
         raise CliError("--workers and --scheduler: give one (a running cluster has its own)")
+    t = args.connect_timeout
+    if not 0 < t <= MAX_CONNECT_TIMEOUT:  # NaN too
+        raise CliError(f"--connect-timeout {t:g}: give seconds in (0, {MAX_CONNECT_TIMEOUT:g}]")
 
 
 def run(args) -> int:
@@ -83,6 +96,7 @@ def run(args) -> int:
         workers=args.workers,
         scheduler=args.scheduler,
         progress=False if args.no_progress else None,
+        connect_timeout=args.connect_timeout,
     )
     with output_dir(args.out, OUTPUTS) as tmp:
         save(result, tmp, figures=not args.no_figures)

@@ -32,16 +32,18 @@ def study(
     cache: str | Path | None = None,
     progress: bool | None = None,
     figures: bool = True,
+    connect_timeout: float = 10.0,
 ) -> StudyRun:
     """Run a study file (``studies/*.toml``) on Dask and, given ``out``, write results.parquet,
     summary.json and figures/ there.
 
     ``workers``: 0 runs in this process, N a ``distributed.LocalCluster`` of N worker processes
     with one thread each, on 127.0.0.1 (default: one per core); ``scheduler``: the address of
-    a running Dask scheduler instead; ``cache``: the folder where each finished variant × task
-    is kept (default ``<out>/.study-cache``; none without ``out``), so a rerun computes only
-    what is missing. Returns a :class:`~excavator_pin.study.run.StudyRun`; its ``table`` is
-    results.parquet (one row per variant × task, ``status`` and ``message`` last).
+    a running Dask scheduler instead (one you trust: Dask's protocol carries pickles),
+    reached within ``connect_timeout`` seconds; ``cache``: the folder where each finished
+    variant × task is kept (default ``<out>/.study-cache``; none without ``out``), so a rerun
+    computes only what is missing. Returns a :class:`~excavator_pin.study.run.StudyRun`; its
+    ``table`` is results.parquet (one row per variant × task, ``status`` and ``message`` last).
     """
     from .save import study as _study
 
@@ -53,4 +55,5 @@ def study(
         cache=cache,
         progress=progress,
         figures=figures,
+        connect_timeout=connect_timeout,
     )

@@ -23,6 +23,7 @@ import pandas as pd
 from ..errors import StudyError
 from ..model.design import DESIGNS
 from ..model.urdf_writer import hydraulics_toml, urdf_string
+from .cluster import CONNECT_TIMEOUT
 from .evaluate import machine_files
 from .parameters import SIDECAR_PREFIX, apply_design, dump_toml
 from .run import _cluster, run
@@ -141,6 +142,7 @@ def optimize(
     workers: int | None = None,
     scheduler: str | None = None,
     cache: str | Path | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> Optimum:
     """NSGA-II over ``study``'s variables (see the module docstring); with ``out``, the
     optimal machines are written to ``out/pareto/`` (the CLI writes the tables too)."""
@@ -158,7 +160,7 @@ def optimize(
     lo = np.array([v.low for v in study.variables])
     hi = np.array([v.high for v in study.variables])
     history: list[pd.DataFrame] = []
-    client, own = (None, None) if workers == 0 else _cluster(workers, scheduler)
+    client, own = (None, None) if workers == 0 else _cluster(workers, scheduler, connect_timeout)
 
     def evaluate_population(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rows = tuple(dict(zip(names, map(float, x), strict=True)) for x in X)

@@ -14,10 +14,7 @@ the number of workers or the order the rows came in.
 from __future__ import annotations
 
 import json
-import logging
-import os
 import sys
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,17 +25,13 @@ from .._toml import load_toml
 from ..cycle.task_file import default_task_path
 from ..errors import StudyError, TaskError
 from ..model.urdf_tree import MAX_URDF_BYTES
+from .cache import read_row, write_row
+from .cluster import CONNECT_TIMEOUT, WORKER_CONFIG, start_cluster
 from .evaluate import Job, evaluate_variant, with_rate
 from .parameters import column_name, design_parameters, sidecar_parameters
 from .spec import Study
 
-__all__ = ["StudyRun", "jobs", "run"]
-
-#: Dask settings of the workers a study starts: distributed's default MALLOC_TRIM_THRESHOLD_
-#: (65536) turns off glibc's dynamic mmap threshold, so every large numpy array of a sweep is
-#: mmapped and page-faulted afresh: a job then costs twice the CPU time it costs in this
-#: process (benchmarks/bench_study.py). Workers of your own cluster: unset it there too.
-WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+__all__ = ["WORKER_CONFIG", "StudyRun", "jobs", "run"]
 
 #: status of a row whose worker died more often than the scheduler allows (not cached)
 LOST = "lost"
@@ -138,22 +131,6 @@ def jobs(study: Study) -> list[Job]:
     return out
 
 
-def _write_part(cache: Path, key: str, row: dict) -> dict:
-    text = json.dumps(row, sort_keys=False)
-    tmp = cache / f".{key}.{os.getpid()}.tmp"
-    tmp.write_text(text)
-    os.replace(tmp, cache / f"{key}.json")
-    return json.loads(text)
-
-
-def _read_part(cache: Path, key: str) -> dict | None:
-    path = cache / f"{key}.json"
-    try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
-
-
 def _lost(job: Job, exc: BaseException) -> dict:
     return {
         "variant": job.variant,
@@ -173,27 +150,8 @@ def _bar(total: int, progress: bool | None):
     return tqdm(total=total, disable=not on, unit="run", desc="study", file=sys.stderr)
 
 
-def _cluster(workers: int | None, scheduler: str | None):
-    from distributed import Client, LocalCluster
-
-    if scheduler is not None:
-        return Client(scheduler), None
-    import dask
-
-    n = workers or os.cpu_count() or 1
-    with dask.config.set(WORKER_CONFIG), warnings.catch_warnings():
-        # no dashboard; the scheduler's small HTTP server (health, metrics) still listens, on
-        # 127.0.0.1, and takes another port when 8787 is taken: no news to the user
-        warnings.filterwarnings("ignore", message="Port .* is already in use")
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-    return Client(cluster), cluster
+def _cluster(workers: int | None, scheduler: str | None, connect_timeout: float = CONNECT_TIMEOUT):
+    return start_cluster(workers, scheduler, connect_timeout)
 
 
 def run(
@@ -205,22 +163,24 @@ def run(
     client=None,
     progress: bool | None = None,
     on_result: Callable[[int, dict], None] | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
 ) -> StudyRun:
     """Run every variant × task of ``study`` not already in ``cache`` (None: no cache).
 
     ``workers``: 0 runs in this process; None or N a LocalCluster of N worker processes
     (default one per core); ``scheduler``: the address of a running Dask scheduler;
-    ``client``: a ``distributed.Client`` to use as it is. ``on_result(done, row)`` is called
-    after each new row (the tests kill a worker from it).
+    ``client``: a ``distributed.Client`` to use as it is; ``connect_timeout`` [s]: the time
+    to reach ``scheduler`` and hear its answer. ``on_result(done, row)`` is called after each
+    new row (the tests kill a worker from it). The cache folder is made only once the
+    computation can start (a study that cannot reach its scheduler leaves nothing behind);
+    a cached row that is not fit to use is computed again, with a :class:`StudyWarning`.
     """
     todo_all = jobs(study)
     cache_dir = None if cache is None else Path(cache)
-    if cache_dir is not None:
-        cache_dir.mkdir(parents=True, exist_ok=True)
     rows: dict[tuple[int, int], dict] = {}
     todo: list[Job] = []
     for job in todo_all:
-        row = _read_part(cache_dir, job.key) if cache_dir is not None else None
+        row = read_row(cache_dir, job) if cache_dir is not None else None
         if row is not None:
             rows[job.variant, job.task_index] = {**row, **_ids(job)}
         else:
@@ -229,7 +189,7 @@ def run(
 
     def keep(job: Job, row: dict) -> None:
         if cache_dir is not None and row["status"] != LOST:
-            row = _write_part(cache_dir, job.key, row)
+            row = write_row(cache_dir, job.key, row)
         else:
             row = json.loads(json.dumps(row))
         rows[job.variant, job.task_index] = row
@@ -239,23 +199,31 @@ def run(
     label: int | str = 0
     with _bar(len(todo), progress) as bar:
         if todo and workers == 0 and client is None and scheduler is None:
+            _make(cache_dir)
             for group in _by_variant(todo):
                 for job, row in zip(group, evaluate_variant(group), strict=True):
                     keep(job, row)
                     bar.update()
         elif todo:
-            own = None
-            if client is None:
-                client, own = _cluster(workers, scheduler)
+            mine = client is None
+            if mine:
+                client, own = _cluster(workers, scheduler, connect_timeout)
             try:
+                _make(cache_dir)
                 label = scheduler or len(client.scheduler_info()["workers"])
                 _on_dask(client, todo, keep, bar)
             finally:
-                if own is not None:
+                if mine:
                     client.close()
-                    own.close()
+                    if own is not None:
+                        own.close()
     table = _table([rows[k] for k in sorted(rows)])
     return StudyRun(study, table, len(todo), cached, cache_dir, label)
+
+
+def _make(cache_dir: Path | None) -> None:
+    if cache_dir is not None:
+        cache_dir.mkdir(parents=True, exist_ok=True)
 
 
 def _ids(job: Job) -> dict:

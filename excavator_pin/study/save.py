@@ -125,6 +125,7 @@ def study(
     cache: str | Path | None = None,
     progress: bool | None = None,
     figures: bool = True,
+    connect_timeout: float = 10.0,
 ) -> StudyRun:
     """Run a study file (or a parsed :class:`~.spec.Study`) on Dask and, given ``out``, write
     its files there.
@@ -132,12 +133,20 @@ def study(
     ``workers``: 0 in this process, N a LocalCluster of N processes (default one per core);
     ``scheduler``: a running Dask scheduler's address; ``cache``: the folder of finished rows
     (default ``<out>/.study-cache``; none without ``out``), so that a rerun computes only
-    what is missing. Returns the :class:`~.run.StudyRun` (its ``table`` is results.parquet).
+    what is missing; ``connect_timeout`` [s]: to reach ``scheduler``. Returns the
+    :class:`~.run.StudyRun` (its ``table`` is results.parquet).
     """
     spec = path if isinstance(path, Study) else load_study(path)
     if cache is None and out is not None:
         cache = default_cache(out)
-    result = run(spec, cache=cache, workers=workers, scheduler=scheduler, progress=progress)
+    result = run(
+        spec,
+        cache=cache,
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+        connect_timeout=connect_timeout,
+    )
     if out is not None:
         save(result, out, figures=figures)
     return result
