@@ -20,6 +20,7 @@ SHARED = {
     "_budget",
     "_json",
     "_toml",
+    "_ranges",
     "__version__",
 }  # used by every layer
 #: subpackage → the parts of the package it may import (besides itself and SHARED)

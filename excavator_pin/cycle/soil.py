@@ -36,6 +36,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .._ranges import TASK, check
 from ..errors import SoilError
 from ..model.excavator import Excavator
 
@@ -119,6 +120,10 @@ class Soil:
             raise SoilError(
                 f"soil.loosening = {self.loosening:g} must be >= 1 (loose / bank volume)"
             )
+        for f in fields(self):  # the plausible ranges (excavator_pin._ranges.TASK)
+            v, key = getattr(self, f.name), f"soil.{KEYS[f.name]}"
+            if v is not None:
+                check(v, TASK[key], key, SoilError)
         if self.fill_min >= self.fill_max:
             raise SoilError(
                 f"soil.fill_min = {self.fill_min:g} must be < soil.fill_max = {self.fill_max:g}"

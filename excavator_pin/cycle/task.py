@@ -40,6 +40,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
 from .._budget import check_memory
+from .._ranges import TASK, check
 from ..errors import TaskError
 from ..model.excavator import JOINT_ROLES
 from .ground import Ground
@@ -75,8 +76,12 @@ MAX_SAMPLES = 2_000_000
 BYTES_PER_SAMPLE = 3500
 
 
-def check_number(value, key: str, *, positive=False, nonneg=False, unit: str = "") -> float:
-    """``value`` as a float, or a :class:`TaskError` naming the task-file ``key``."""
+def check_number(
+    value, key: str, *, positive=False, nonneg=False, unit: str = "", bounded=True
+) -> float:
+    """``value`` as a float, or a :class:`TaskError` naming the task-file ``key``; ``bounded``:
+    within the key's plausible range (:data:`excavator_pin._ranges.TASK`; ``time.*`` is
+    checked after the sample count, ``soil.*`` by :class:`~.soil.Soil`)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise TaskError(f"{key} = {value!r} must be a number{unit}")
     value = float(value)
@@ -86,7 +91,8 @@ def check_number(value, key: str, *, positive=False, nonneg=False, unit: str = "
         raise TaskError(f"{key} = {value:g} must be > 0")
     if nonneg and value < 0:
         raise TaskError(f"{key} = {value:g} must not be negative")
-    return value
+    rng = TASK.get(key) if bounded and not key.startswith(("soil.", "time.")) else None
+    return value if rng is None else check(value, rng, key, TaskError)
 
 
 @dataclass(frozen=True)
@@ -208,10 +214,10 @@ def _validate(task: Task) -> None:
     check_number(task.rate, "time.rate_hz", positive=True)
     if (task.cycle_time is None) == (task.productivity is None):
         raise TaskError("give exactly one of time.cycle_s and time.productivity_m3_h")
-    if task.cycle_time is not None:
-        check_number(task.cycle_time, "time.cycle_s", positive=True)
-    if task.productivity is not None:
-        check_number(task.productivity, "time.productivity_m3_h", positive=True)
+    times = {"time.cycle_s": task.cycle_time, "time.productivity_m3_h": task.productivity}
+    times = {k: v for k, v in times.items() if v is not None}
+    for key, value in times.items():
+        check_number(value, key, positive=True)
     T = task.cycle_seconds
     if T * task.rate < 10:
         raise TaskError(
@@ -223,6 +229,8 @@ def _validate(task: Task) -> None:
             f"{T * task.rate:.3g} samples, more than the {MAX_SAMPLES:,} a cycle may "
             f"have; lower time.rate_hz (or the cycle time)"
         )
+    for key, value in {**times, "time.rate_hz": task.rate, "cycle time": T}.items():
+        check(value, TASK[key if key != "cycle time" else "time.cycle_s"], key, TaskError)
     d = task.dig
     if d.kinematics not in DIGGING_KINEMATICS:
         raise TaskError(

@@ -17,8 +17,7 @@ from ..model.excavator import JOINT_ROLES
 from .ground import Ground
 from .profiles import PHASE_PROFILES, PROFILES
 from .soil import Soil
-from .task import DIGGING_KINEMATICS, OPERATIONS, Dig, Phase, Task, Unload
-from .task import check_number as _number
+from .task import DIGGING_KINEMATICS, OPERATIONS, Dig, Phase, Task, Unload, check_number
 
 __all__ = ["default_task_path", "load_task", "parse_task"]
 
@@ -201,6 +200,11 @@ def _parse(data: Mapping, src: str) -> Task:
         source=src,
         ground=ground,
     )
+
+
+def _number(value, key: str) -> float:
+    """A number of the file (its range is checked by :class:`Task`, after the specific checks)."""
+    return check_number(value, key, bounded=False)
 
 
 def _value(key: str, value):

@@ -7,9 +7,9 @@
 (a cylinder between two links) or a ``[cylinders.<role>.linkage]`` (a four-bar, :mod:`.linkage`).
 The mounting points are the URDF's own fixed frames, so the same numbers drive the dynamics and
 the hydraulics. Every value is checked: an unknown or missing key, a frame the URDF lacks or
-one on the wrong body, a number out of range each raise
-:class:`~excavator_pin.errors.HydraulicsError` naming the value and the valid choices (format in
-``models/README.md``).
+one on the wrong body, a number outside its plausible range (:mod:`excavator_pin._ranges`)
+each raise :class:`~excavator_pin.errors.HydraulicsError` naming the value and the valid
+choices (format in ``models/README.md``).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._ranges import SIDECAR, check
 from .._toml import load_toml
 from ..errors import HydraulicsError
 from ..model.excavator import JOINT_ROLES, Excavator
@@ -107,23 +108,16 @@ def _table(
     return table
 
 
-def _number(
-    table: Mapping,
-    name: str,
-    key: str,
-    src: str,
-    *,
-    lo: float = 0.0,
-    hi: float = math.inf,
-    lo_open: bool = True,
-) -> float:
+def _number(table: Mapping, name: str, key: str, src: str) -> float:
+    """``table[key]``, a finite number within its plausible range
+    (:data:`excavator_pin._ranges.SIDECAR`: ``cylinders.KEY`` for every role,
+    ``cylinders.linkage.KEY`` for a four-bar)."""
     v = table[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise HydraulicsError(f"{src}: [{name}] {key} = {v!r} is not a finite number")
-    if (v <= lo if lo_open else v < lo) or v > hi:
-        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-        raise HydraulicsError(f"{src}: [{name}] {key} = {v!r} is outside {rng}")
-    return float(v)
+    parts = name.split(".")
+    group = ".".join(p for p in parts if p not in CYLINDER_ROLES)
+    return check(v, SIDECAR[f"{group}.{key}"], f"{src}: [{name}] {key}", HydraulicsError)
 
 
 def _frame(exc: Excavator, name: str, key: str, value, src: str) -> int:
@@ -193,22 +187,20 @@ def _cylinder(exc: Excavator, role: str, table: Mapping, src: str) -> Cylinder:
             f"{src}: [{name}] count = {count!r} must be an integer from 1 to {MAX_CYLINDERS} "
             f"(identical cylinders in parallel on one joint)"
         )
-    bore = _number(t, name, "bore", src, hi=2.0)
-    rod = _number(t, name, "rod_diameter", src, hi=2.0)
+    bore = _number(t, name, "bore", src)
+    rod = _number(t, name, "rod_diameter", src)
     if rod >= bore:
         raise HydraulicsError(f"{src}: [{name}] rod_diameter = {rod} m must be < bore = {bore} m")
-    retracted = _number(t, name, "retracted_length", src, hi=50.0)
-    stroke = _number(t, name, "stroke", src, hi=50.0)
+    retracted = _number(t, name, "retracted_length", src)
+    stroke = _number(t, name, "stroke", src)
     if stroke >= retracted:
         raise HydraulicsError(
             f"{src}: [{name}] stroke = {stroke} m must be < retracted_length "
             f"= {retracted} m (a cylinder is longer closed than its stroke)"
         )
-    relief = _number(t, name, "relief_pressure", src, hi=1e9)
+    relief = _number(t, name, "relief_pressure", src)
     holding = (
-        _number(t, name, "holding_relief_pressure", src, hi=1e9)
-        if "holding_relief_pressure" in t
-        else None
+        _number(t, name, "holding_relief_pressure", src) if "holding_relief_pressure" in t else None
     )
     base = _joint_frame_point(
         exc,
@@ -262,8 +254,8 @@ def _cylinder(exc: Excavator, role: str, table: Mapping, src: str) -> Cylinder:
             base=base,
             rocker_pin=pp,
             link_pin=dp,
-            rocker=_number(lk, lname, "rocker_length", src, hi=50.0),
-            link=_number(lk, lname, "link_length", src, hi=50.0),
+            rocker=_number(lk, lname, "rocker_length", src),
+            link=_number(lk, lname, "link_length", src),
             assembly=int(lk["assembly"]),
         )
         linkage = dict(lk)
@@ -294,10 +286,7 @@ def hydraulics_from_mapping(
     if data.get("format", 1) != 1:
         raise HydraulicsError(f"{src}: format = {data['format']!r}; this version reads format 1")
     fp = _table(data, "footprint", _FOOTPRINT_KEYS, src)
-    nums = {
-        k: _number(fp, "footprint", k, src, hi=100.0 if k != "friction" else 5.0)
-        for k in _FOOTPRINT_KEYS
-    }
+    nums = {k: _number(fp, "footprint", k, src) for k in _FOOTPRINT_KEYS}
     if nums["tumbler_distance"] > nums["track_length"]:
         raise HydraulicsError(
             f"{src}: [footprint] tumbler_distance = "
@@ -307,16 +296,16 @@ def hydraulics_from_mapping(
     footprint = Footprint(**nums)
     pu = _table(data, "pump", _PUMP_KEYS, src)
     pump = Pump(
-        max_flow=_number(pu, "pump", "max_flow", src, hi=10.0),
-        efficiency=_number(pu, "pump", "efficiency", src, hi=1.0),
+        max_flow=_number(pu, "pump", "max_flow", src),
+        efficiency=_number(pu, "pump", "efficiency", src),
     )
     sw = _table(data, "swing", _SWING_KEYS, src)
     swing = SwingDrive(
-        displacement=_number(sw, "swing", "displacement", src, hi=1.0),
-        gear_ratio=_number(sw, "swing", "gear_ratio", src, hi=1e5),
-        mechanical_efficiency=_number(sw, "swing", "mechanical_efficiency", src, hi=1.0),
-        volumetric_efficiency=_number(sw, "swing", "volumetric_efficiency", src, hi=1.0),
-        relief_pressure=_number(sw, "swing", "relief_pressure", src, hi=1e9),
+        displacement=_number(sw, "swing", "displacement", src),
+        gear_ratio=_number(sw, "swing", "gear_ratio", src),
+        mechanical_efficiency=_number(sw, "swing", "mechanical_efficiency", src),
+        volumetric_efficiency=_number(sw, "swing", "volumetric_efficiency", src),
+        relief_pressure=_number(sw, "swing", "relief_pressure", src),
     )
     cyls = data.get("cylinders")
     if not isinstance(cyls, Mapping):

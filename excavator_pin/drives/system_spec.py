@@ -4,8 +4,9 @@ Both tables are optional. Without ``[system]`` the architecture is ``"ideal"`` (
 supplied at its own pressure, no losses but the ``[pump]`` efficiency and the swing motor's:
 today's lower bound, bit for bit); without ``[engine]`` there is no fuel. The physics that uses
 these numbers lives in :mod:`excavator_pin.energy`; here they are only read and checked (an
-unknown key, a wrong type or a number out of range raise
-:class:`~excavator_pin.errors.HydraulicsError` naming the value and the valid choices).
+unknown key, a wrong type or a number outside its plausible range,
+:data:`excavator_pin._ranges.SIDECAR`, raise :class:`~excavator_pin.errors.HydraulicsError`
+naming the value and the valid choices).
 SI units: Pa, m³/s, N, W, rad/s; efficiencies and fractions [-].
 """
 
@@ -15,6 +16,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
+from .._ranges import SIDECAR, check
 from ..errors import HydraulicsError
 
 __all__ = [
@@ -92,52 +94,11 @@ class EngineSpec:
     density: float = 835.0
 
 
-# the checks: key → (lo, hi) open-below ranges
-_SYSTEM_RANGES = {
-    "margin": (0.0, 1e8),
-    "standby_pressure": (0.0, 1e8),
-    "standby_flow": (0.0, 10.0),
-    "line_drop": (0.0, 1e8),
-    "rated_flow": (0.0, 10.0),
-    "return_pressure": (0.0, 1e8),
-    "friction_fraction": (0.0, 0.5),
-    "breakaway_force": (0.0, 1e7),
-    "pump_rated_pressure": (0.0, 1e9),
-    "pump_leakage": (0.0, 0.5),
-    "pump_friction": (0.0, 0.5),
-    "pump_drag": (0.0, 0.5),
-}
-_ZERO_OK = {
-    "margin",
-    "standby_flow",
-    "line_drop",
-    "return_pressure",
-    "friction_fraction",
-    "breakaway_force",
-    "pump_leakage",
-    "pump_friction",
-    "pump_drag",
-}
-_ENGINE_RANGES = {
-    "rated_power": (0.0, 1e8),
-    "rated_speed": (0.0, 1e4),
-    "indicated_efficiency": (0.0, 1.0),
-    "friction_power": (0.0, 1e8),
-    "auxiliary_power": (0.0, 1e8),
-    "heating_value": (0.0, 1e9),
-    "density": (0.0, 2e3),
-}
-
-
-def _num(table: Mapping, name: str, key: str, src: str, lo: float, hi: float, zero: bool):
+def _num(table: Mapping, name: str, key: str, src: str) -> float:
     v = table[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise HydraulicsError(f"{src}: [{name}] {key} = {v!r} is not a finite number")
-    if (v < lo if zero else v <= lo) or v > hi:
-        raise HydraulicsError(
-            f"{src}: [{name}] {key} = {v!r} is outside {'[' if zero else '('}{lo:g}, {hi:g}]"
-        )
-    return float(v)
+    return check(v, SIDECAR[f"{name}.{key}"], f"{src}: [{name}] {key}", HydraulicsError)
 
 
 def _keys(table, name: str, cls, src: str) -> None:
@@ -163,11 +124,7 @@ def system_from_mapping(table: Mapping, src: str = "<hydraulics>") -> SystemSpec
     pumps = table.get("pumps", 1)
     if isinstance(pumps, bool) or pumps not in (1, 2):
         raise HydraulicsError(f"{src}: [system] pumps = {pumps!r}; valid: 1 or 2")
-    kw = {
-        k: _num(table, "system", k, src, lo, hi, k in _ZERO_OK)
-        for k, (lo, hi) in _SYSTEM_RANGES.items()
-        if k in table
-    }
+    kw = {k: _num(table, "system", k, src) for k in table if k not in ("architecture", "pumps")}
     return SystemSpec(architecture=arch, pumps=int(pumps), **kw)
 
 
@@ -183,9 +140,9 @@ def engine_from_mapping(table: Mapping, src: str = "<hydraulics>") -> EngineSpec
             f"{src}: [engine] fuel_model = {model!r}; valid: {', '.join(FUEL_MODELS)}"
         )
     kw = {
-        k: _num(table, "engine", k, src, lo, hi, k in ("friction_power", "auxiliary_power"))
-        for k, (lo, hi) in _ENGINE_RANGES.items()
-        if k in table
+        k: _num(table, "engine", k, src)
+        for k in table
+        if k not in ("fuel_model", "bsfc_load", "bsfc")
     }
     load, bsfc = table.get("bsfc_load", ()), table.get("bsfc", ())
     if model == "bsfc" or load or bsfc:
