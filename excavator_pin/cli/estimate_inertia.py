@@ -8,6 +8,7 @@ from pathlib import Path
 from .._toml import load_toml
 from ..errors import ExcavatorModelError
 from ..model.estimate_inertia import SEGMENTS, estimate_inertia
+from ..model.loader import load
 from . import CliError, add_model_args, parse_roles
 
 
@@ -51,13 +52,22 @@ def run(args) -> int:
     text, estimates = estimate_inertia(
         args.urdf, args.operating_mass, split, parse_roles(args.roles), args.package_dir
     )
-    tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
+    # beside --out (its meshes resolve the same), loaded back before it replaces --out: the
+    # command never writes a model its own loader refuses
+    tmp = out.with_name(f".{out.stem}.tmp{os.getpid()}.urdf")
     try:
         tmp.write_text(text, encoding="utf-8")
+        try:
+            load(tmp, parse_roles(args.roles), package_dirs=args.package_dir)
+        except ExcavatorModelError as exc:
+            raise ExcavatorModelError(
+                f"estimate-inertia: the estimated model would not load, nothing written: {exc}"
+            ) from None
         os.replace(tmp, out)
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
         raise CliError(f"--out {args.out}: cannot write: {exc.strerror}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
     for e in estimates:
         print(f"  {e.segment:<13} {e.link:<20} {e.mass:9.1f} kg  {e.method}")
     print(f"wrote {out} ({sum(e.mass for e in estimates):,.0f} kg)")

@@ -30,6 +30,7 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 
+from .._ranges import MODEL, check
 from ..errors import ExcavatorModelError
 from .loader import load
 from .urdf_meshes import _resolve_mesh, mesh_search_dirs
@@ -198,15 +199,23 @@ def estimate_inertia(
         and operating_mass > 0
     ):
         raise ExcavatorModelError(f"operating mass {operating_mass!r} kg must be a positive number")
+    check(operating_mass, MODEL["operating_mass"], "operating mass", ExcavatorModelError)
     split = dict(DEFAULT_SPLIT if split is None else split)
     unknown = set(split) - set(SEGMENTS)
     if unknown or set(split) != set(SEGMENTS):
         raise ExcavatorModelError(
             f"split must give every segment's share: {', '.join(SEGMENTS)}; got {sorted(split)}"
         )
-    if any(not (isinstance(v, (int, float)) and v > 0) for v in split.values()):
-        raise ExcavatorModelError(f"split shares must be > 0, got {split}")
-    total = sum(split.values())
+    if any(
+        isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0)
+        for v in split.values()
+    ):
+        raise ExcavatorModelError(f"split shares must be finite numbers > 0, got {split}")
+    total = math.fsum(split.values()) if all(v <= 1e300 for v in split.values()) else math.inf
+    if not math.isfinite(total):
+        raise ExcavatorModelError(f"split shares {split}: their sum overflows; give fractions")
+    for seg, v in split.items():
+        check(v / total, MODEL["split share"], f"split share of {seg}", ExcavatorModelError)
     exc = load(path, roles, package_dirs=package_dirs)
     urdf = exc.path
     dirs = mesh_search_dirs(exc.source or urdf, package_dirs)
