@@ -302,11 +302,20 @@ def one_line(text: str) -> str:
 _SHOW_WARNING = warnings.showwarning
 
 
+_SHOWN: set[str] = set()
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """The package's own warnings as one line ``warning: …`` on stderr; others as Python
-    shows them."""
+    """The package's own warnings as one line ``warning: …`` on stderr; a RuntimeWarning
+    (numpy's "invalid value encountered") and matplotlib's warnings as one line too, each
+    text once; others as Python shows them."""
     if category.__module__ == "excavator_pin.errors":
         print(f"warning: {one_line(str(message))}", file=sys.stderr)
+    elif issubclass(category, RuntimeWarning) or f"{os.sep}matplotlib{os.sep}" in filename:
+        text = f"warning: {one_line(str(message))}"
+        if text not in _SHOWN:
+            _SHOWN.add(text)
+            print(text, file=sys.stderr)
     else:
         _SHOW_WARNING(message, category, filename, lineno, file, line)
 
@@ -322,9 +331,18 @@ def _main(argv: Sequence[str] | None) -> int:
                 # a file left open by a run a signal stopped is no news to the user: the
                 # one-line error says what happened
                 warnings.simplefilter("ignore", ResourceWarning)
+                # a float64 overflow (beyond 1e308) is an input far out of range, never a result
+                warnings.filterwarnings("error", "overflow encountered", RuntimeWarning)
                 return int(args.func(args) or 0)
     except ExcavatorPinError as exc:
         print(f"error: {one_line(str(exc))}", file=sys.stderr)
+        return 2
+    except RuntimeWarning as exc:  # numpy's overflow, made an error above
+        print(
+            f"error: a number overflowed ({one_line(str(exc))}): an input is far outside the "
+            f"ranges of docs/guide/limits.md",
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
