@@ -101,6 +101,7 @@ SIDECAR: dict[str, Range] = {
 
 _ANGLE = Range(-2 * math.pi, 2 * math.pi, "rad", "one turn either way")
 _HEIGHT = Range(-30.0, 30.0, "m", "the largest excavators dig 20 m deep and reach 20 m high")
+_MARGIN = Range(0.0, 2 * math.pi, "rad", "within a turn; the bucket's joint range is checked too")
 _RADIUS = Range(0.0, 50.0, "m", "the largest excavators reach some 25 m")
 
 #: the task file: ``table.key`` → range (``time.*`` checked after the sample count, which
@@ -115,12 +116,12 @@ TASK: dict[str, Range] = {
     "dig.surface_height_m": _HEIGHT,
     "dig.cutting_angle_rad": _ANGLE,
     "dig.end_cutting_angle_rad": _ANGLE,
-    "dig.bucket_margin_rad": Range(0.0, 1.0, "rad", "a few hundredths off the joint limit"),
+    "dig.bucket_margin_rad": _MARGIN,
     "unload.swing_rad": Range(-4 * math.pi, 4 * math.pi, "rad", "two turns either way"),
     "unload.radius_m": _RADIUS,
     "unload.height_m": _HEIGHT,
     "unload.cutting_angle_rad": _ANGLE,
-    "unload.bucket_margin_rad": Range(0.0, 1.0, "rad", "a few hundredths off the joint limit"),
+    "unload.bucket_margin_rad": _MARGIN,
     "soil.k_Pa": Range(0.0, 1e7, "Pa", "soils: 10⁴–10⁶ Pa, sand to hard clay; more: frozen"),
     "soil.xi": Range(0.1, 5.0, "-", "1 (homogeneous) to 2 (stones)"),
     "soil.width_m": Range(0.05, 10.0, "m", "buckets are 0.2 m to 6 m wide"),

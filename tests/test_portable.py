@@ -71,8 +71,8 @@ def test_bad_portable_values_name_the_key(exc):
         parse_task(data)
     data = _data()
     data["dig"]["end_cutting_angle_rad"] = "curled"
-    data["dig"]["bucket_margin_rad"] = 9.0
-    with pytest.raises(TaskError, match="dig.bucket_margin_rad = 9 rad lies outside"):
+    data["dig"]["bucket_margin_rad"] = 6.0  # in its range, beyond the bucket's span
+    with pytest.raises(TaskError, match="dig.bucket_margin_rad = 6 rad lies outside"):
         trajectory(exc, parse_task(data))
     data = _data()
     data["dig"]["radius_fraction"] = 0.7
