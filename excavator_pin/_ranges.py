@@ -107,7 +107,7 @@ _RADIUS = Range(0.0, 50.0, "m", "the largest excavators reach some 25 m")
 #: the task file: ``table.key`` → range (``time.*`` checked after the sample count, which
 #: bounds cycle time × rate from both sides)
 TASK: dict[str, Range] = {
-    "time.cycle_s": Range(0.0, 600.0, "s", "digging cycles take 10–40 s", open_low=True),
+    "time.cycle_s": Range(0.0, 3600.0, "s", "cycles take 10–40 s; slow checks", open_low=True),
     "time.productivity_m3_h": Range(0.0, 2e4, "m³/h", "up to 5,000 m³/h", open_low=True),
     "time.rate_hz": Range(1.0, 1e6, "Hz", "the paper's cycles are sampled at 100–1,000 Hz"),
     "dig.radius_m": _RADIUS,

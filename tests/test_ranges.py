@@ -130,7 +130,7 @@ def test_the_shipped_tasks_are_found():
         ("dig.swing_rad", 100.0, ep.TaskError, "[-12.5664, 12.5664] rad"),
         ("unload.height_m", -1e6, ep.TaskError, "[-30, 30] m"),
         ("unload.cutting_angle_rad", 1e9, ep.TaskError, "[-6.28319, 6.28319] rad"),
-        ("time.cycle_s", 1000.0, ep.TaskError, "(0, 600] s"),
+        ("time.cycle_s", 5000.0, ep.TaskError, "(0, 3600] s"),
         ("soil.k_Pa", 1e300, ep.SoilError, "[0, 1e+07] Pa"),
         ("soil.density_kg_m3", 1e9, ep.SoilError, "[100, 5000] kg/m³"),
         ("soil.bucket_volume_m3", 1e-9, ep.SoilError, "[0.005, 100] m³"),

@@ -152,3 +152,45 @@ def test_a_good_cached_row_is_used_without_a_warning(tmp_path, recwarn):
     again = run(study, workers=0, cache=cache, progress=False)
     assert (again.computed, again.cached) == (0, 1)
     assert not [w for w in recwarn if issubclass(w.category, StudyWarning)]
+
+
+def test_a_cache_that_is_a_file_is_one_error(tmp_path):
+    cache = tmp_path / "cache"
+    cache.write_text("not a folder")
+    with pytest.raises(StudyError, match="cannot make it"):
+        run(parse_study(TINY), workers=0, cache=cache, progress=False)
+
+
+def test_connect_inside_a_running_event_loop_says_why_it_cannot():
+    """A notebook runs an event loop: the probe runs its own, in a thread of its own."""
+    import asyncio
+
+    port = _refused_port()
+
+    async def inside() -> None:
+        with pytest.raises(StudyError, match="cannot connect.*ConnectionRefusedError"):
+            connect(f"tcp://127.0.0.1:{port}", connect_timeout=0.5)
+
+    asyncio.run(inside())
+
+
+def test_a_running_scheduler_passes_the_probe(tmp_path):
+    from distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        result = run(
+            parse_study(TINY),
+            scheduler=cluster.scheduler_address,
+            cache=tmp_path / "cache",
+            progress=False,
+            connect_timeout=5.0,
+        )
+    assert result.workers == cluster.scheduler_address
+    assert list(result.table["status"]) == ["ok"] and (tmp_path / "cache").is_dir()

@@ -18,6 +18,7 @@ import asyncio
 import logging
 import os
 import re
+import threading
 import warnings
 
 from ..errors import StudyError
@@ -81,10 +82,29 @@ async def _identity(address: str, timeout: float) -> object:
     return await asyncio.wait_for(ask(), 1.2 * timeout + 0.2)
 
 
+def _in_thread(call):
+    """``call()`` in a thread of its own: its event loop never meets the caller's (a notebook
+    runs one)."""
+    box: dict = {}
+
+    def target() -> None:
+        try:
+            box["value"] = call()
+        except BaseException as exc:  # noqa: BLE001 (re-raised in the caller's thread)
+            box["error"] = exc
+
+    thread = threading.Thread(target=target, name="excavator-pin-probe", daemon=True)
+    thread.start()
+    thread.join()
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
+
+
 def _probe(address: str, timeout: float) -> None:
     """Raise :class:`StudyError` unless ``address`` answers as a Dask scheduler in time."""
     try:
-        reply = asyncio.run(_identity(address, timeout))
+        reply = _in_thread(lambda: asyncio.run(_identity(address, timeout)))
     except (asyncio.TimeoutError, TimeoutError):
         raise StudyError(
             f"scheduler {address}: no answer within the connect timeout of {timeout:g} s; is a "

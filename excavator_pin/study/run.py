@@ -223,7 +223,10 @@ def run(
 
 def _make(cache_dir: Path | None) -> None:
     if cache_dir is not None:
-        cache_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            cache_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:  # a file of that name, no permission
+            raise StudyError(f"cache {cache_dir}: cannot make it ({exc.strerror})") from None
 
 
 def _ids(job: Job) -> dict:
