@@ -59,7 +59,7 @@ _LOSS = Range(0.0, 0.5, "-", "a fraction lost: a few per cent in service")
 #: ``cylinders.linkage.KEY`` for every four-bar)
 SIDECAR: dict[str, Range] = {
     "footprint.track_length": Range(0.3, 20.0, "m", "1.2 m (1 t) to 10 m (mining shovels)"),
-    "footprint.tumbler_distance": Range(0.2, 20.0, "m", "shorter than the track, as long"),
+    "footprint.tumbler_distance": Range(0.2, 20.0, "m", "idler to sprocket, within the track"),
     "footprint.track_gauge": Range(0.3, 15.0, "m", "0.8 m (1 t) to 8 m (mining shovels)"),
     "footprint.shoe_width": Range(0.05, 3.0, "m", "0.2 m (1 t) to 2 m (mining shovels)"),
     "footprint.friction": Range(0.05, 1.5, "-", "track on ground: 0.3 (mud) to 1 (rock)"),
