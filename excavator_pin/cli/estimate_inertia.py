@@ -9,6 +9,7 @@ from .._toml import load_toml
 from ..errors import ExcavatorModelError
 from ..model.estimate_inertia import SEGMENTS, estimate_inertia
 from . import CliError, add_model_args, parse_roles
+from .paths import check_file_out
 
 
 def register(sub) -> None:
@@ -48,16 +49,19 @@ def run(args) -> int:
     out = Path(args.out)
     if out.is_dir():
         raise CliError(f"--out {args.out} is a folder; give the new URDF's file name")
+    check_file_out(out, "--out")  # a FIFO or a device is no URDF to replace
     text, estimates = estimate_inertia(
         args.urdf, args.operating_mass, split, parse_roles(args.roles), args.package_dir
     )
     tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
     try:
         tmp.write_text(text, encoding="utf-8")
+        check_file_out(out, "--out")  # again: it may have appeared while we computed
         os.replace(tmp, out)
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
         raise CliError(f"--out {args.out}: cannot write: {exc.strerror}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
     for e in estimates:
         print(f"  {e.segment:<13} {e.link:<20} {e.mass:9.1f} kg  {e.method}")
     print(f"wrote {out} ({sum(e.mass for e in estimates):,.0f} kg)")

@@ -1,17 +1,50 @@
-"""Paths the file system can hold: every name in ``--out`` or ``--html`` within its limits."""
+"""Paths the file system can hold: every name in ``--out`` or ``--html`` within its limits, and
+an output file's path that is a regular file or nothing yet (never a FIFO or a device)."""
 
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 
 from ..errors import ExcavatorPinError
 
-__all__ = ["HTML_TMP_EXTRA", "NameTooLong", "check_name_lengths"]
+__all__ = ["HTML_TMP_EXTRA", "NameTooLong", "NotAFile", "check_file_out", "check_name_lengths"]
 
 
 class NameTooLong(ExcavatorPinError):
     """A name in an output path is longer than the file system allows."""
+
+
+class NotAFile(ExcavatorPinError):
+    """An output file's path exists and is not a regular file (a folder, a FIFO, a device)."""
+
+
+_KINDS = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def check_file_out(path: str | Path, option: str) -> Path:
+    """:class:`NotAFile` when ``path`` (followed through symlinks) exists and is not a regular
+    file: a written file replaces what is there, and a FIFO, a device or a socket is not the
+    user's old output to replace. Called before the computation and again just before the
+    rename that writes the file."""
+    path = Path(path)
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):  # nothing there yet (the parent: checked later)
+        return path
+    except OSError as exc:
+        raise NotAFile(f"{option} {path}: cannot write there: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(mode):
+        kind = next((k for test, k in _KINDS if test(mode)), "not a regular file")
+        raise NotAFile(f"{option} {path} exists and is {kind}; give a new or a regular file")
+    return path
 
 
 def _exists(path: Path) -> bool:

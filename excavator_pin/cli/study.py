@@ -61,6 +61,9 @@ def check_cluster_args(args) -> None:
         raise CliError(f"--workers {args.workers}: give 0 (this process) or more workers")
     if args.workers is not None and args.scheduler is not None:
         raise CliError("--workers and --scheduler: give one (a running cluster has its own)")
+    cache = getattr(args, "cache", None)
+    if cache is not None and Path(cache).exists() and not Path(cache).is_dir():
+        raise CliError(f"--cache {cache} exists and is not a directory")
 
 
 def run(args) -> int:

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import ViewerError
 from . import CliError, add_model_args, load_model
-from .paths import HTML_TMP_EXTRA, check_name_lengths
+from .paths import HTML_TMP_EXTRA, check_file_out, check_name_lengths
 
 if TYPE_CHECKING:  # meshcat is slow to import: only when the command runs
     from ..viewer import Viewer
@@ -72,6 +72,7 @@ def run(args) -> int:
                 f"--html {html}: cannot write the scene there: it is a directory; "
                 f"give a file name such as {html / 'cycle.html'}"
             )
+        check_file_out(html, "--html")  # a FIFO or a device is no page to replace
         if not html.parent.is_dir():
             raise CliError(
                 f"--html {html}: cannot write the scene there: {html.parent} is "

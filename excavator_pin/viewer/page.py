@@ -92,6 +92,8 @@ def write_page(page: str, path: str | Path, what: str = "the scene") -> Path:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.part")  # one per run: no two mix
     try:
         tmp.write_text(page, encoding="utf-8")
+        if path.exists() and not path.is_file():  # a FIFO or a device: not a page to replace
+            raise ViewerError(f"cannot write {what} to {path}: it exists and is not a file")
         tmp.replace(path)
     except OSError as exc:
         raise ViewerError(f"cannot write {what} to {path}: {exc.strerror or exc}") from None
