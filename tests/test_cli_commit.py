@@ -1,6 +1,7 @@
 """An output folder holds one complete run, and only the tool's files are its business
-(excavator_pin.cli.outputs): killed at every rename of the commit, failing at every rename,
-a second run at the same time, SIGTERM and SIGINT mid-run, a user's files in --out/figures/."""
+(excavator_pin.cli.outputs, .commit): killed at every step of the commit, failing at every
+step, a second run at the same time, SIGTERM and SIGINT mid-run, a user's files in
+--out/figures/."""
 
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ import pytest
 from conftest import DEFAULT_URDF, REPO
 
 from excavator_pin import __version__
-from excavator_pin.cli import main, outputs
-from excavator_pin.cli.outputs import FAULT_ENV, JOURNAL, LOCK, MANIFEST, PREFIX, output_dir
+from excavator_pin.cli import commit, main, outputs
+from excavator_pin.cli.commit import CURRENT
+from excavator_pin.cli.outputs import FAULT_ENV, LOCK, MANIFEST, PREFIX, output_dir
 
 OLD = ["sweep", str(DEFAULT_URDF), "--resolution", "5"]  # poses and the stability map too
 NEW = ["sweep", str(DEFAULT_URDF), "--resolution", "4", "--no-poses"]
@@ -35,12 +37,39 @@ def _state(folder: Path) -> dict:
         if p.is_dir():
             continue
         rel = p.relative_to(folder).as_posix()
-        if p.suffix == ".npz":
+        if not p.exists():  # a dangling symlink
+            state[rel] = ("dangling", os.readlink(p))
+        elif p.suffix == ".npz":
             with np.load(p) as z:
                 state[rel] = {k: z[k].tobytes() for k in z.files}
         else:
             state[rel] = p.read_bytes()
     return state
+
+
+def _readable(folder: Path) -> dict:
+    """What a reader of ``folder`` sees: :func:`_state` of the names that open (through a
+    symlink too), hidden ones but the manifest left out."""
+    state = _state(folder)
+    return {
+        rel: data
+        for rel, data in state.items()
+        if not (isinstance(data, tuple) and data[0] == "dangling")
+        and rel != LOCK  # a killed run's lock file: not a run's output
+        and not any(p.startswith(PREFIX) and p != MANIFEST for p in Path(rel).parts)
+    }
+
+
+def _steps(monkeypatch, run) -> tuple[int, int]:
+    """Run ``run()`` counting the commit's steps: (how many, the flip's number)."""
+    seen = []
+    monkeypatch.setattr(commit, "fault_hook", lambda n, what, path: seen.append((what, path)))
+    run()
+    monkeypatch.setattr(commit, "fault_hook", commit.env_fault)
+    flips = [
+        k for k, (what, path) in enumerate(seen, 1) if what == "rename" and path.name == CURRENT
+    ]
+    return len(seen), flips[-1]
 
 
 def _user_files(folder: Path) -> None:
@@ -88,11 +117,13 @@ def test_manifest_lists_what_the_run_wrote(runs):
     assert _temporary(root / "old") == []
 
 
-def test_killed_at_every_rename_leaves_the_old_run_or_the_new_one(runs, tmp_path):
-    """SIGKILL before each rename of the commit (k = 1 … n), then the next run: --out holds
-    exactly the old run or exactly the new one, with the user's files, and nothing temporary."""
+def test_killed_at_every_step_leaves_the_old_run_or_the_new_one(runs, tmp_path, monkeypatch):
+    """SIGKILL before each step of the commit (k = 1 … n): --out reads exactly the old run or
+    exactly the new one at once, and after the next run's recovery holds it with nothing
+    temporary, the user's files included."""
     root, old, new = runs
-    n = 1 + len(set(old) - set(USER)) + len(set(new) - set(USER)) + 1  # journal … its end
+    shutil.copytree(root / "old", tmp_path / "count")
+    n, flip = _steps(monkeypatch, lambda: main([*NEW, "--out", str(tmp_path / "count")]))
 
     def killed_at(k: int) -> tuple[int, Path]:
         out = tmp_path / f"k{k}"
@@ -105,22 +136,22 @@ def test_killed_at_every_rename_leaves_the_old_run_or_the_new_one(runs, tmp_path
         results = list(pool.map(killed_at, range(1, n + 2)))
     seen = []
     for k, (code, out) in enumerate(results, start=1):
-        if k == n + 1:  # past the last rename: no fault, the run completes
+        if k == n + 1:  # past the last step: no fault, the run completes
             assert code == 0 and _state(out) == new and _temporary(out) == []
             continue
         assert code == -signal.SIGKILL, (k, code)
-        assert (out / JOURNAL).exists() == (k > 1), k  # the journal is the first rename
+        assert _readable(out) == (old if k <= flip else new), k  # before any recovery
         # the next run recovers at its start (this one then stops at its bad argument)
         assert main([*NEW[:2], "--resolution", "0", "--out", str(out)]) == 2
         state = _state(out)
         assert state in (old, new), (k, sorted(state))
         assert _temporary(out) == [], k
         seen.append("old" if state == old else "new")
-        if k in (1, 2, n // 2, n):  # and a run after it goes as usual
+        if k in (1, 2, flip, flip + 1, n):  # and a run after it goes as usual
             assert main([*NEW, "--out", str(out)]) == 0
             assert _state(out) == new and _temporary(out) == []
-    # rolled back until every new file was in, forward only when the commit missed its end
-    assert seen == ["old"] * (n - 1) + ["new"], seen
+    # the old run until the pointer's flip, the new one from then on
+    assert seen == ["old"] * flip + ["new"] * (n - flip), seen
 
 
 def _fake_run(out: Path, files: dict[str, bytes], owned=()) -> None:
@@ -144,24 +175,32 @@ def old_out(tmp_path):
 
 @pytest.fixture
 def fault(monkeypatch):
-    """``fault({k: exc})``: raise ``exc`` before the k-th rename from now."""
+    """``fault({k: exc})``: raise ``exc`` before the k-th step from now."""
 
     def set_faults(faults):
-        start = outputs._renames
+        start = commit._steps
 
-        def hook(n, src, dst):
+        def hook(n, what, path):
             if n - start in faults:
                 raise faults[n - start]
 
-        monkeypatch.setattr(outputs, "fault_hook", hook)
+        monkeypatch.setattr(commit, "fault_hook", hook)
 
     return set_faults
 
 
-def test_a_failure_at_any_rename_rolls_back_at_once(old_out, fault):
+@pytest.fixture
+def steps(old_out, monkeypatch):
+    """(the steps of the commit of NEW_FILES over the old run, the flip's number)."""
+    out, _ = old_out
+    shutil.copytree(out, out.with_name("count"))
+    return _steps(monkeypatch, lambda: _fake_run(out.with_name("count"), NEW_FILES))
+
+
+def test_a_failure_before_the_flip_rolls_back_at_once(old_out, fault, steps):
     out, before = old_out
-    n = 1 + (len(OLD_FILES) + 1) + (len(NEW_FILES) + 1) + 1
-    for k in range(1, n + 1):
+    n, flip = steps
+    for k in range(1, flip + 1):
         fault({k: OSError(28, "No space left on device")})
         with pytest.raises(outputs.OutputError, match="No space left on device"):
             _fake_run(out, NEW_FILES)
@@ -169,22 +208,40 @@ def test_a_failure_at_any_rename_rolls_back_at_once(old_out, fault):
         assert not outputs._claims
 
 
-def test_a_failure_while_rolling_back_is_recovered_by_the_next_run(old_out, fault):
+def test_a_failure_after_the_flip_leaves_the_new_run_for_the_next_to_tidy(
+    old_out, fault, steps, tmp_path
+):
+    out, _ = old_out
+    after = _state(out.with_name("count"))
+    n, flip = steps
+    for k in range(flip + 1, n + 1):
+        copy = tmp_path / f"k{k}"
+        shutil.copytree(out, copy)
+        fault({k: OSError(5, "I/O error")})
+        _fake_run(copy, NEW_FILES)  # the new run is in: no error
+        assert _readable(copy) == after, k
+        fault({})
+        outputs.check_out(copy)
+        outputs.release_all()
+        assert _state(copy) == after and _temporary(copy) == [], k
+
+
+def test_a_failure_while_rolling_back_is_recovered_by_the_next_run(old_out, fault, steps):
     out, before = old_out
-    shutil.copytree(out, out.with_name("clean"))
-    _fake_run(out.with_name("clean"), NEW_FILES)
-    after = _state(out.with_name("clean"))
-    n = 1 + (len(OLD_FILES) + 1) + (len(NEW_FILES) + 1) + 1
-    for k in range(2, n + 1):  # fails at rename k of the commit, then at its rollback's first
+    n, flip = steps
+    for k in range(1, flip + 1):  # fails at step k of the commit, then at its rollback's first
         fault({k: OSError(5, "I/O error"), k + 1: OSError(5, "I/O error")})
         with pytest.raises(outputs.OutputError):
             _fake_run(out, NEW_FILES)
-        assert (out / JOURNAL).exists(), k
+        assert _readable(out) == _readable_of(before), k  # the old run, before any recovery
         fault({})
         outputs.check_out(out)
         outputs.release_all()
-        # rolled back; forward when the commit had every new file in (failed at its end)
-        assert _state(out) == (before if k < n else after) and _temporary(out) == [], k
+        assert _state(out) == before and _temporary(out) == [], k
+
+
+def _readable_of(state: dict) -> dict:
+    return {k: v for k, v in state.items() if not k.startswith(PREFIX) or k == MANIFEST}
 
 
 def test_the_tool_deletes_only_its_own_files(old_out):
@@ -294,3 +351,17 @@ def test_view_html_removes_partial_pages_of_killed_runs(tmp_path):
     stale.write_text("half a page")
     write_page("<html></html>", tmp_path / "cycle.html")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cycle.html"]
+
+
+def test_a_hostile_commit_record_cannot_make_it_delete_outside(tmp_path):
+    out, victim = tmp_path / "out", tmp_path / "victim"
+    out.mkdir()
+    victim.mkdir()
+    (victim / "keep.txt").write_text("keep")
+    (out / commit.CURRENT).symlink_to("../victim")
+    record = {"old": "..", "new": "../victim", "old_files": [], "new_files": [], "dirs": []}
+    (out / commit.RECORD).write_text(json.dumps(record))
+    with pytest.raises(outputs.OutputError, match="outside the folder"):
+        outputs.check_out(out)
+    outputs.release_all()
+    assert (victim / "keep.txt").read_text() == "keep" and (out / commit.CURRENT).is_symlink()

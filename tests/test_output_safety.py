@@ -1,16 +1,25 @@
-"""Hostile output paths, round 2 (issue 23): an output file's path that is a FIFO or a device,
-duplicate models in compare, and a report that is the same bytes when run twice."""
+"""Hostile outputs, round 2 (issue 23): an output file's path that is a FIFO or a device,
+``simulate --out DIR`` killed at every step of its commit, duplicate models in compare, and a
+report that is the same bytes when run twice."""
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
+import signal
 import stat
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from conftest import DEFAULT_URDF
+from conftest import DEFAULT_URDF, REPO
 
-from excavator_pin.cli import main
+from excavator_pin.cli import commit, main
+from excavator_pin.cli.commit import CURRENT, FAULT_ENV, MANIFEST, PREFIX
+from excavator_pin.cli.outputs import LOCK
 
 
 def _one_error_line(capsys, *match: str) -> None:
@@ -82,3 +91,85 @@ def test_simulate_out_a_fifo_is_refused(fifo, capsys):
     assert main(["simulate", str(DEFAULT_URDF), "--out", str(fifo)]) == 2
     _one_error_line(capsys, f"--out {fifo}", "not a directory")
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+# -- simulate --out DIR killed at every step of its commit --------------------------------------
+
+ANY_TASK = str(REPO / "tasks" / "any_machine.toml")
+SIM_OLD = ["simulate", str(DEFAULT_URDF)]  # with the drives: two figures more
+SIM_NEW = ["simulate", str(DEFAULT_URDF), "--task", ANY_TASK, "--hydraulics", "none"]
+MINE = {"notes.txt": b"my notes", "figures/mine.png": b"my own figure"}
+
+
+def _reader_view(folder: Path) -> dict[str, bytes]:
+    """What a reader of ``folder`` can open (through symlinks too), hidden names but the
+    manifest left out."""
+    view = {}
+    for p in sorted(folder.rglob("*")):
+        rel = p.relative_to(folder).as_posix()
+        hidden = any(part.startswith(PREFIX) and part != MANIFEST for part in Path(rel).parts)
+        if not hidden and rel != LOCK and p.is_file():
+            view[rel] = p.read_bytes()
+    return view
+
+
+def _one_whole_run(view: dict[str, bytes]) -> None:
+    """cycle.csv, summary.json, the figures and the manifest are of one run."""
+    summary = json.loads(view["summary.json"])
+    rows = view["cycle.csv"].count(b"\n") - 1
+    assert rows == summary["samples"], (rows, summary["samples"])
+    listed = json.loads(view[MANIFEST])["files"]
+    assert sorted(set(view) - set(MINE) - {MANIFEST}) == listed
+    drives = summary.get("drives") is not None and "figures/cycle_drives.png" in listed
+    assert drives == (summary["task"] != ANY_TASK)
+
+
+@pytest.fixture(scope="module")
+def sim_runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sim")
+    for name, args in (("old", SIM_OLD), ("new", SIM_NEW)):
+        assert main([*args, "--out", str(root / name)]) == 0
+        for rel, data in MINE.items():
+            (root / name / rel).write_bytes(data)
+    old, new = _reader_view(root / "old"), _reader_view(root / "new")
+    assert set(old) - set(new) == {"figures/cycle_drives.png", "figures/cycle_stability.png"}
+    assert old["cycle.csv"] != new["cycle.csv"] and old["summary.json"] != new["summary.json"]
+    return root, old, new
+
+
+def test_simulate_killed_at_every_step_of_its_commit_leaves_one_whole_run(
+    sim_runs, tmp_path, monkeypatch
+):
+    """``simulate --out DIR`` over a previous run, SIGKILLed before each step of the commit in
+    turn: DIR reads, at once, exactly the old run or exactly the new one (the old one until the
+    pointer flips), each whole, and the user's own files are there."""
+    root, old, new = sim_runs
+    seen = []
+    monkeypatch.setattr(commit, "fault_hook", lambda n, what, path: seen.append((what, path)))
+    shutil.copytree(root / "old", tmp_path / "count")
+    assert main([*SIM_NEW, "--out", str(tmp_path / "count")]) == 0
+    monkeypatch.setattr(commit, "fault_hook", commit.env_fault)
+    n = len(seen)
+    flip = max(k for k, (w, p) in enumerate(seen, 1) if w == "rename" and p.name == CURRENT)
+    assert n > 2 * len(new) > 0  # a rename in and one out for every file, at least
+
+    def killed_at(k: int) -> tuple[int, str, Path]:
+        out = tmp_path / f"k{k}"
+        shutil.copytree(root / "old", out)
+        proc = subprocess.run(
+            [sys.executable, "-m", "excavator_pin", *SIM_NEW, "--out", str(out)],
+            env={**os.environ, "PYTHONPATH": str(REPO), FAULT_ENV: f"{k}:kill"},
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        return proc.returncode, proc.stderr, out
+
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(killed_at, range(1, n + 2)))
+    for k, (code, err, out) in enumerate(results, start=1):
+        assert code == (0 if k == n + 1 else -signal.SIGKILL), (k, code, err)
+        view = _reader_view(out)
+        assert view == (old if k <= flip else new), (k, sorted(set(view) ^ set(old)))
+        _one_whole_run(view)
+        assert {rel: view[rel] for rel in MINE} == MINE, k

@@ -1,22 +1,20 @@
 """Output folders: a run's files reach ``--out`` whole or not at all, and only the tool's own.
 
-Four hidden names in ``--out`` (docs/guide/limits_outputs.md):
+Hidden names in ``--out`` (docs/guide/limits_outputs.md):
 
 * ``.excavator-pin.lock``, held (``fcntl.flock``) from the start of a run to its end: a second
   run into the same folder is refused at once, naming the first one's pid;
 * ``.excavator-pin-manifest.json``, the files the last run wrote (with its command and the
-  version): the only files a later run moves away or deletes, so a user's own files survive;
-* ``.excavator-pin-journal.json``, written (by a rename) before the commit: the staged files
-  and the old ones to move aside; a leftover journal is an interrupted commit, which the next
-  run rolls back (or forward, when every new file was already in) before it does anything;
-* ``.excavator-pin-new-*`` (the staged outputs) and ``.excavator-pin-old-*`` (the previous
-  run's files during the commit): removed at the end, and by the next run after a SIGKILL.
+  version): the only files a later run replaces or deletes, so a user's own files survive;
+* ``.excavator-pin-new-*``, the stage: the run writes its outputs there, inside ``--out``;
+* during the commit, ``.excavator-pin-current`` (the pointer), ``.excavator-pin-commit.json``
+  and ``.excavator-pin-old-*`` (the previous run's files): the commit swaps the whole set of
+  the run's files with one rename of the pointer (:mod:`.commit` says how), so a kill at any
+  instant leaves the previous run or the new one readable in ``--out``, whole; the next run
+  settles a commit a kill interrupted and removes every leftover before it does anything.
 
-The commit is a sequence of single renames (each atomic on POSIX): the journal into place, each
-old file into the backup folder, each new file from the stage into ``--out``, the journal into
-the backup folder (the commit's end); :data:`fault_hook` runs before each of them (the tests kill
-the process there, ``EXCAVATOR_PIN_FAULT_AT_RENAME``). SIGTERM, SIGINT and SIGHUP wait while the
-renames run (:func:`.signals.deferred`) and otherwise unwind the run, removing what it staged.
+SIGTERM, SIGINT and SIGHUP wait while the commit runs (:func:`.signals.deferred`) and otherwise
+unwind the run, removing what it staged.
 """
 
 from __future__ import annotations
@@ -25,14 +23,13 @@ import contextlib
 import json
 import os
 import shutil
-import signal
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from ..errors import ExcavatorPinError
-from . import signals
+from .commit import CURRENT, FAULT_ENV, MANIFEST, PREFIX, commit, safe, settle
 
 try:
     import fcntl
@@ -42,59 +39,24 @@ except ImportError:  # pragma: no cover (Windows: no lock)
 from .paths import check_name_lengths
 
 __all__ = [
-    "JOURNAL",
+    "FAULT_ENV",
     "LOCK",
     "MANIFEST",
     "OutputError",
+    "PREFIX",
     "check_out",
     "output_dir",
     "recover",
     "release_all",
 ]
 
-PREFIX = ".excavator-pin-"
 LOCK = ".excavator-pin.lock"
-MANIFEST = ".excavator-pin-manifest.json"
+#: an earlier version's journal: its interrupted commit is not this version's to undo
 JOURNAL = ".excavator-pin-journal.json"
-#: ``K[:kill|raise|term],...``: what :func:`env_fault` does before the process's K-th rename
-FAULT_ENV = "EXCAVATOR_PIN_FAULT_AT_RENAME"
 
 
 class OutputError(ExcavatorPinError):
     """An output folder cannot be used: not a folder, not writable, or in use by another run."""
-
-
-# -- fault injection --------------------------------------------------------------------------
-
-_renames = 0
-
-
-def env_fault(n: int, src: Path, dst: Path) -> None:
-    """The default :data:`fault_hook`: ``EXCAVATOR_PIN_FAULT_AT_RENAME=3:raise,5`` raises
-    OSError before this process's 3rd rename and SIGKILLs it before the 5th (``term``: SIGTERM
-    to itself, which a commit defers to its end)."""
-    spec = os.environ.get(FAULT_ENV)
-    if not spec:
-        return
-    for item in spec.split(","):
-        k, _, mode = item.strip().partition(":")
-        if k.strip() != str(n):
-            continue
-        mode = mode.strip() or "kill"
-        if mode == "raise":
-            raise OSError(5, f"injected fault at rename {n} ({src.name} → {dst})")
-        os.kill(os.getpid(), signal.SIGTERM if mode == "term" else signal.SIGKILL)
-
-
-#: called as ``fault_hook(n, src, dst)`` before the process's n-th rename (n from 1)
-fault_hook: Callable[[int, Path, Path], None] = env_fault
-
-
-def _rename(src: Path, dst: Path) -> None:
-    global _renames
-    _renames += 1
-    fault_hook(_renames, src, dst)
-    os.rename(src, dst)
 
 
 # -- the lock ---------------------------------------------------------------------------------
@@ -245,8 +207,8 @@ def output_dir(out: str | Path, owned: Sequence[str] = ()) -> Iterator[Path]:
             _commit(key, stage, owned)
         except OSError as exc:
             raise _cannot("--out", out, exc) from None
-        finally:  # unless a commit failed to roll back: the next run needs the stage then
-            if not (key / JOURNAL).exists():
+        finally:  # unless a commit is unsettled: its pointer may name the stage
+            if not (key / CURRENT).is_symlink():
                 shutil.rmtree(stage, ignore_errors=True)
     finally:
         if ours:
@@ -259,16 +221,6 @@ def _files(root: Path) -> list[str]:
     )
 
 
-def _safe(name: object) -> bool:
-    """A manifest entry that names a file inside the folder (never ``..``, ``/x``, hidden)."""
-    if not isinstance(name, str) or not name or "\\" in name or "\x00" in name:
-        return False
-    parts = PurePosixPath(name).parts
-    return not PurePosixPath(name).is_absolute() and all(
-        p not in ("..", ".") and not p.startswith(PREFIX) for p in parts
-    )
-
-
 def manifest_files(out: Path) -> list[str] | None:
     """The files the manifest in ``out`` lists (safe names only), None without one."""
     try:
@@ -276,7 +228,7 @@ def manifest_files(out: Path) -> list[str] | None:
     except (OSError, ValueError):
         return None
     files = data.get("files") if isinstance(data, dict) else None
-    return [f for f in files if _safe(f)] if isinstance(files, list) else None
+    return [f for f in files if safe(f) and f != MANIFEST] if isinstance(files, list) else None
 
 
 def _commit(out: Path, stage: Path, owned: Sequence[str]) -> None:
@@ -306,82 +258,19 @@ def _commit(out: Path, stage: Path, owned: Sequence[str]) -> None:
         {p.as_posix() for f in new for p in PurePosixPath(f).parents[:-1]} - {"."},
         key=lambda p: p.count("/"),
     )
-    dirs = [d for d in dirs if not (out / d).exists()]
-    backup = Path(tempfile.mkdtemp(prefix=f"{PREFIX}old-", dir=out))
-    for f in old:
-        (backup / f).parent.mkdir(parents=True, exist_ok=True)
-    journal = {"stage": stage.name, "backup": backup.name, "old": old, "new": new, "dirs": dirs}
-    part = out / f"{JOURNAL}.part"
-    with open(part, "w", encoding="utf-8") as fh:
-        json.dump(journal, fh)
-        fh.flush()
-        os.fsync(fh.fileno())
-    with signals.deferred():
-        try:
-            _rename(part, out / JOURNAL)
-        except BaseException:
-            part.unlink(missing_ok=True)
-            shutil.rmtree(backup, ignore_errors=True)
-            raise
-        try:
-            for f in old:
-                _rename(out / f, backup / f)
-            for d in dirs:
-                (out / d).mkdir()
-            for f in new:
-                _rename(stage / f, out / f)
-            _rename(out / JOURNAL, backup / JOURNAL)  # the commit's end
-        except BaseException:
-            _roll_back(out, journal)
-            shutil.rmtree(backup, ignore_errors=True)
-            raise
-        shutil.rmtree(backup, ignore_errors=True)
-        kept = {p.as_posix() for f in new for p in PurePosixPath(f).parents}
-        for d in sorted({p for f in old for p in PurePosixPath(f).parents[:-1]}, key=str)[::-1]:
-            if d.as_posix() not in kept:  # a folder the previous run's files left empty
-                with contextlib.suppress(OSError):
-                    (out / d).rmdir()
-
-
-def _roll_back(out: Path, journal: dict) -> None:
-    """Undo an interrupted commit: new files back to the stage, old ones back into place."""
-    stage, backup = out / journal["stage"], out / journal["backup"]
-    for f in journal["new"]:
-        if not (stage / f).exists() and (out / f).exists() and (stage / f).parent.is_dir():
-            _rename(out / f, stage / f)
-    for f in journal["old"]:
-        if (backup / f).exists() or (backup / f).is_symlink():
-            _rename(backup / f, out / f)
-    for d in reversed(journal["dirs"]):
-        with contextlib.suppress(OSError):
-            (out / d).rmdir()
-    _rename(out / JOURNAL, backup / JOURNAL)
+    commit(out, stage, old, new, [d for d in dirs if not (out / d).exists()])
 
 
 def recover(out: Path) -> None:
     """Bring ``out`` back to one complete run after a killed one (the caller holds the lock):
-    an interrupted commit is rolled back, or forward when all its new files were in; then
-    every leftover staging or backup folder is removed."""
-    journal_path = out / JOURNAL
-    if journal_path.exists():
-        try:
-            journal = json.loads(journal_path.read_text(encoding="utf-8"))
-            names = [journal["stage"], journal["backup"], *journal["old"], *journal["new"]]
-            names += journal["dirs"]
-        except (OSError, ValueError, KeyError, TypeError):
-            raise OSError(f"{journal_path} is unreadable; remove it to go on") from None
-        if not all(isinstance(n, str) for n in names) or not all(
-            _safe(n) for n in (*journal["old"], *journal["new"], *journal["dirs"]) if n != MANIFEST
-        ):
-            raise OSError(f"{journal_path} names files outside the folder; remove it to go on")
-        stage = out / journal["stage"]
-        if not stage.is_dir() or any((stage / f).exists() for f in journal["new"]):
-            with signals.deferred():
-                _roll_back(out, journal)
-        else:  # every new file is in: the commit only missed its end
-            backup = out / journal["backup"]
-            backup.mkdir(exist_ok=True)
-            _rename(journal_path, backup / JOURNAL)
+    an interrupted commit is settled towards the version its pointer names (:func:`.settle`),
+    then every leftover stage, version folder or temporary name is removed."""
+    if (out / JOURNAL).exists():
+        raise OSError(
+            f"{out / JOURNAL} is an interrupted commit of an earlier excavator-pin (the previous "
+            f"files are in {PREFIX}old-*); put them back and remove it to go on"
+        )
+    settle(out)
     for entry in out.iterdir():
         if entry.name.startswith(PREFIX) and entry.name != MANIFEST:
             if entry.is_dir() and not entry.is_symlink():
