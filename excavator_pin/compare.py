@@ -35,10 +35,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ._budget import check_memory
 from .compare_figures import figures
 from .cycle.dynamics import simulate
 from .cycle.results import CycleResult
-from .cycle.task import Task
+from .cycle.task import BYTES_PER_SAMPLE, Task
 from .cycle.task_file import load_task
 from .errors import ExcavatorModelError, TaskError, UnreachableError
 from .model import working_range
@@ -52,7 +53,9 @@ __all__ = [
     "COLUMNS",
     "DRIVE_COLUMNS",
     "EXTRA_COLUMNS",
+    "KEPT_BYTES_PER_SAMPLE",
     "ModelRun",
+    "check_models_memory",
     "compare",
     "drive_table",
     "energy_table",
@@ -135,6 +138,23 @@ def _excavator(label: str, model) -> Excavator:
     )
 
 
+#: what each model's run keeps until the table and the figures are made [bytes per cycle
+#: sample]: its cycle's arrays (60 models on the 16 t cycle, 16 001 samples, took 1.3 GB)
+KEPT_BYTES_PER_SAMPLE = 1400
+
+
+def check_models_memory(n_models: int, task: Task) -> None:
+    """:class:`ExcavatorModelError` when ``n_models`` runs of ``task`` (all kept until the
+    table and the figures, and one simulation at a time) need more than the memory budget."""
+    n = int(task.cycle_seconds * task.rate) + 1
+    check_memory(
+        n * (n_models * KEPT_BYTES_PER_SAMPLE + BYTES_PER_SAMPLE),
+        f"comparing {n_models} models on a cycle of {n:,} samples",
+        ExcavatorModelError,
+        "compare fewer models at a time (or lower the task's time.rate_hz)",
+    )
+
+
 def _task(task: Task | str | Path | None) -> Task:
     if task is None or isinstance(task, (str, Path)):
         return load_task(task)
@@ -168,6 +188,7 @@ def run_models(
             f"or Excavator, got {models!r}"
         )
     task = _task(task)
+    check_models_memory(len(models), task)
     runs = []
     for label, model in models.items():
         exc = _excavator(str(label), model)

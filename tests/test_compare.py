@@ -4,6 +4,7 @@ models are reported, the CLI writes the table and figures (and nothing on bad in
 from __future__ import annotations
 
 import re
+import shutil
 import subprocess
 import sys
 
@@ -228,10 +229,14 @@ def test_cli_compares_default_variant_and_users_urdf(tmp_path, task_file, user_u
 
 def test_cli_roles_by_label_and_repeated_stems(tmp_path, task_file, user_urdf):
     roles = ",".join(f"{k}={v}" for k, v in USER_ROLES.items())
+    other = tmp_path / "other" / DEFAULT_URDF.name  # the same stem, another file
+    other.parent.mkdir()
+    shutil.copy(DEFAULT_URDF, other)
+    shutil.copy(DEFAULT_URDF.with_suffix(".hydraulics.toml"), other.parent)
     res = cli(
         str(user_urdf),
         str(DEFAULT_URDF),
-        str(DEFAULT_URDF),
+        str(other),
         "--task",
         str(task_file),
         "--roles",

@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from conftest import DEFAULT_URDF, REPO
+from conftest import DEFAULT_URDF, MODELS, REPO
 
 from excavator_pin.cli import commit, main
 from excavator_pin.cli.commit import CURRENT, FAULT_ENV, MANIFEST, PREFIX
@@ -173,3 +173,37 @@ def test_simulate_killed_at_every_step_of_its_commit_leaves_one_whole_run(
         assert view == (old if k <= flip else new), (k, sorted(set(view) ^ set(old)))
         _one_whole_run(view)
         assert {rel: view[rel] for rel in MINE} == MINE, k
+
+
+# -- compare: each model once, and as many as the memory budget holds ---------------------------
+
+
+def test_compare_refuses_the_same_model_twice(tmp_path, capsys):
+    link = tmp_path / "again.urdf"
+    link.symlink_to(DEFAULT_URDF)
+    hard = tmp_path / "hard.urdf"
+    shutil.copy(DEFAULT_URDF, tmp_path / "copy.urdf")
+    os.link(tmp_path / "copy.urdf", hard)
+    out = tmp_path / "out"
+    for models, pair in (
+        ([DEFAULT_URDF, MODELS / "excavator_16t_long_arm.urdf", DEFAULT_URDF], "1 and 3"),
+        ([DEFAULT_URDF, f"{MODELS}/../models/excavator_16t.urdf"], "1 and 2"),
+        ([DEFAULT_URDF, link], "1 and 2"),  # a symlink to it
+        ([tmp_path / "copy.urdf", hard], "1 and 2"),  # a hard link: the same file
+    ):
+        assert main(["compare", *map(str, models), "--out", str(out)]) == 2
+        _one_error_line(capsys, f"models {pair} are the same file", "give each model once")
+    assert not out.exists()
+
+
+def test_compare_puts_the_number_of_models_under_the_memory_budget(tmp_path, capsys, monkeypatch):
+    models = []
+    for k in range(60):  # 60 distinct files, copies of one machine
+        models.append(tmp_path / f"m{k}.urdf")
+        shutil.copy(DEFAULT_URDF, models[-1])
+    monkeypatch.setenv("EXCAVATOR_PIN_MEMORY", "1G")
+    assert main(["compare", *map(str, models), "--out", str(tmp_path / "out")]) == 2
+    _one_error_line(
+        capsys, "comparing 60 models", "memory budget of 1.0 GB", "compare fewer models"
+    )
+    assert not (tmp_path / "out").exists()

@@ -8,6 +8,7 @@ default role names.
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -99,10 +100,31 @@ def roles_per_model(items: list[str], labels: list[str]) -> dict[int, dict[str, 
     return out
 
 
+def check_distinct(paths: list[str]) -> None:
+    """:class:`CliError` when two of ``paths`` are the same file (resolved, hard links too)."""
+    seen: list[tuple[int, Path, os.stat_result | None]] = []
+    for k, p in enumerate(paths, start=1):
+        path = Path(p).resolve()
+        try:
+            st = os.stat(path)
+        except OSError:
+            st = None  # the loader says what is wrong with it
+        for j, other, ost in seen:
+            if path == other or (st and ost and os.path.samestat(st, ost)):
+                raise CliError(
+                    f"compare: models {j} and {k} are the same file ({p}); give each model once"
+                )
+        seen.append((k, path, st))
+
+
 def run(args) -> int:
-    from ..compare import run_models, save, table
+    from ..compare import check_models_memory, run_models, save, table
+    from ..cycle.task_file import load_task
 
     check_out(args.out)
+    check_distinct(args.urdf)
+    task = load_task(args.task)
+    check_models_memory(len(args.urdf), task)  # before a model is loaded
     labels = labels_of(args.urdf)
     roles = roles_per_model(args.roles, labels)
     models = {
@@ -116,7 +138,7 @@ def run(args) -> int:
     # each model's own sidecar by default, or one file for all, or none
     hydraulics = [hydraulics_of(exc, args.hydraulics) for exc in models.values()]
     fit = getattr(args, "fit_task", False)
-    runs = run_models(models, args.task, fit=fit) if fit else run_models(models, args.task)
+    runs = run_models(models, task, fit=fit) if fit else run_models(models, task)
     df = table(runs)
     with output_dir(args.out, ("compare.csv", "figures")) as tmp:
         save(runs, tmp, hydraulics)
