@@ -207,3 +207,38 @@ def test_compare_puts_the_number_of_models_under_the_memory_budget(tmp_path, cap
         capsys, "comparing 60 models", "memory budget of 1.0 GB", "compare fewer models"
     )
     assert not (tmp_path / "out").exists()
+
+
+# -- report: the same bytes twice under SOURCE_DATE_EPOCH ---------------------------------------
+
+
+def test_report_is_the_same_bytes_twice_under_source_date_epoch(tmp_path):
+    """Two ``report`` processes (their own clocks, hash seeds and meshcat ids) with one
+    SOURCE_DATE_EPOCH write byte-identical pages, stamped with that time in UTC."""
+    env = {**os.environ, "PYTHONPATH": str(REPO), "SOURCE_DATE_EPOCH": "1700000000"}
+
+    def report(name: str) -> bytes:
+        out = tmp_path / name
+        args = ["report", str(DEFAULT_URDF), "--task", ANY_TASK, "--out", str(out)]
+        proc = subprocess.run(
+            [sys.executable, "-m", "excavator_pin", *args],
+            env={**env, "PYTHONHASHSEED": str(len(name))},
+            capture_output=True,
+            text=True,
+            timeout=900,
+        )
+        assert proc.returncode == 0, proc.stderr
+        return (out / "report.html").read_bytes()
+
+    with ThreadPoolExecutor(2) as pool:
+        first, second = pool.map(report, ["a", "bb"])
+    assert b"2023-11-14 22:13 UTC" in first
+    assert b"excavatorPinCommands" in first  # the 3-D scene is in it
+    assert first == second
+
+
+def test_a_bad_source_date_epoch_is_one_error_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
+    assert main(["report", str(DEFAULT_URDF), "--out", str(tmp_path / "out")]) == 2
+    _one_error_line(capsys, "SOURCE_DATE_EPOCH='yesterday'", "whole seconds")
+    assert not (tmp_path / "out").exists()

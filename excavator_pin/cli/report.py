@@ -47,6 +47,9 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..viewer.report import report_stamp
+
+    report_stamp()  # a bad SOURCE_DATE_EPOCH fails now, not after the computation
     check_out(args.out)
     exc = load_model(args)
     hyd = hydraulics_of(exc, args.hydraulics)

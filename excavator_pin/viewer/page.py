@@ -50,6 +50,22 @@ window.addEventListener("hashchange", excavatorPinSeek);
 """
 
 
+#: a uuid1 as meshcat writes it (``str(uuid.uuid1())``: the clock and the host in it)
+_UUID1 = re.compile(rb"[0-9a-f]{8}-[0-9a-f]{4}-1[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}")
+
+
+def _stable_ids(blobs: list[str]) -> list[str]:
+    """The commands (base64 msgpack) with meshcat's uuid1 names of objects, geometries and
+    materials renumbered in order of appearance (same length: the msgpack stays valid), so
+    that the same scene is the same bytes, run after run."""
+    ids: dict[bytes, bytes] = {}
+
+    def number(m: re.Match) -> bytes:
+        return ids.setdefault(m.group(0), b"00000000-0000-1000-8000-%012x" % len(ids))
+
+    return [base64.b64encode(_UUID1.sub(number, base64.b64decode(b))).decode() for b in blobs]
+
+
 def in_order(page: str) -> str:
     """meshcat's static page with its commands run one after the other, animation last.
 
@@ -64,7 +80,7 @@ def in_order(page: str) -> str:
             "meshcat's static HTML has an unexpected layout (no scene commands "
             "found); this meshcat version is not supported by excavator_pin"
         )
-    blobs = [m.group(1) for m in found]
+    blobs = _stable_ids([m.group(1) for m in found])
     kinds = [umsgpack.unpackb(base64.b64decode(b)).get("type") for b in blobs]
     ordered = [b for b, k in zip(blobs, kinds, strict=True) if k != "set_animation"] + [
         b for b, k in zip(blobs, kinds, strict=True) if k == "set_animation"

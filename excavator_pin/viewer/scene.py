@@ -319,6 +319,7 @@ class Viewer:
                 first = placements
             moving |= {n for n, tr in placements.items() if not np.allclose(tr, first[n])}
             frames.append(placements)
+        moving = [n for n in first if n in moving]  # the scene's order, not a set's (the bytes)
         for k, placements in enumerate(frames):
             with anim.at_frame(vis, k) as frame:
                 for node in moving:
