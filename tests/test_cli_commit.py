@@ -365,3 +365,13 @@ def test_a_hostile_commit_record_cannot_make_it_delete_outside(tmp_path):
         outputs.check_out(out)
     outputs.release_all()
     assert (victim / "keep.txt").read_text() == "keep" and (out / commit.CURRENT).is_symlink()
+
+
+def test_without_symlinks_the_files_are_renamed_in_one_by_one(old_out, monkeypatch):
+    """The fallback where no symlink can be made: the same end state, the user's files kept."""
+    out, _ = old_out
+    shutil.copytree(out, out.with_name("usual"))
+    _fake_run(out.with_name("usual"), NEW_FILES)
+    monkeypatch.setattr(commit, "can_symlink", lambda folder: False)
+    _fake_run(out, NEW_FILES)
+    assert _state(out) == _state(out.with_name("usual")) and _temporary(out) == []
