@@ -139,7 +139,8 @@ def _excavator(label: str, model) -> Excavator:
 
 
 #: what each model's run keeps until the table and the figures are made [bytes per cycle
-#: sample]: its cycle's arrays (60 models on the 16 t cycle, 16 001 samples, took 1.3 GB)
+#: sample]: its cycle's arrays (measured: 18 MB more per model on the 16 t cycle of 16 001
+#: samples, 1 against 9 models; rounded up)
 KEPT_BYTES_PER_SAMPLE = 1400
 
 
