@@ -38,9 +38,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ._budget import check_memory
 from .compare_figures import figures
 from .cycle.results import CycleResult
-from .cycle.task import Task
+from .cycle.task import BYTES_PER_SAMPLE, Task
 from .drives.source import SIDECAR, HydraulicsSource
 from .errors import ExcavatorModelError, UnreachableError
 from .model import working_range
@@ -56,7 +57,9 @@ __all__ = [
     "COLUMNS",
     "DRIVE_COLUMNS",
     "EXTRA_COLUMNS",
+    "KEPT_BYTES_PER_SAMPLE",
     "ModelRun",
+    "check_models_memory",
     "compare",
     "drive_table",
     "energy_table",
@@ -143,6 +146,24 @@ def _excavator(label: str, model) -> Excavator:
     )
 
 
+#: what each model's run keeps until the table and the figures are made [bytes per cycle
+#: sample]: its cycle's arrays (measured: 18 MB more per model on the 16 t cycle of 16 001
+#: samples, 1 against 9 models; rounded up)
+KEPT_BYTES_PER_SAMPLE = 1400
+
+
+def check_models_memory(n_models: int, task: Task) -> None:
+    """:class:`ExcavatorModelError` when ``n_models`` runs of ``task`` (all kept until the
+    table and the figures, and one simulation at a time) need more than the memory budget."""
+    n = int(task.cycle_seconds * task.rate) + 1
+    check_memory(
+        n * (n_models * KEPT_BYTES_PER_SAMPLE + BYTES_PER_SAMPLE),
+        f"comparing {n_models} models on a cycle of {n:,} samples",
+        ExcavatorModelError,
+        "compare fewer models at a time (or lower the task's time.rate_hz)",
+    )
+
+
 def run_models(
     models: Mapping[str, str | Path | Excavator],
     task: Task | str | Path | None = None,
@@ -176,6 +197,7 @@ def run_models(
             f"give one hydraulics per model: {len(models)} models, {len(hydraulics)} given"
         )
     task = as_task(task)
+    check_models_memory(len(models), task)
     runs = []
     for (label, model), hyd in zip(models.items(), hydraulics, strict=True):
         exc = _excavator(str(label), model)

@@ -75,7 +75,7 @@ def _scene(page: str) -> str:
 
 
 def test_writes_one_file(report, capsys):
-    # and the hidden list of the files the run wrote (cli.outputs)
+    # and the hidden list of the files the run wrote (output.commit)
     assert sorted(p.name for p in report.iterdir()) == [
         ".excavator-pin-manifest.json",
         "report.html",

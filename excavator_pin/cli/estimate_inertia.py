@@ -9,6 +9,7 @@ from .._toml import load_toml
 from ..errors import ExcavatorModelError
 from ..model.estimate_inertia import SEGMENTS, estimate_inertia
 from ..model.loader import load
+from ..output.paths import check_file_out
 from . import CliError, add_model_args, parse_roles
 
 
@@ -49,6 +50,7 @@ def run(args) -> int:
     out = Path(args.out)
     if out.is_dir():
         raise CliError(f"--out {args.out} is a folder; give the new URDF's file name")
+    check_file_out(out, "--out")  # a FIFO or a device is no URDF to replace
     text, estimates = estimate_inertia(
         args.urdf, args.operating_mass, split, parse_roles(args.roles), args.package_dir
     )
@@ -63,6 +65,7 @@ def run(args) -> int:
             raise ExcavatorModelError(
                 f"estimate-inertia: the estimated model would not load, nothing written: {exc}"
             ) from None
+        check_file_out(out, "--out")  # again: it may have appeared while we computed
         os.replace(tmp, out)
     except OSError as exc:
         raise CliError(f"--out {args.out}: cannot write: {exc.strerror}") from None

@@ -74,6 +74,9 @@ def check_cluster_args(args) -> None:
     t = args.connect_timeout
     if not 0 < t <= MAX_CONNECT_TIMEOUT:  # NaN too
         raise CliError(f"--connect-timeout {t:g}: give seconds in (0, {MAX_CONNECT_TIMEOUT:g}]")
+    cache = getattr(args, "cache", None)
+    if cache is not None and Path(cache).exists() and not Path(cache).is_dir():
+        raise CliError(f"--cache {cache} exists and is not a directory")
 
 
 def run(args) -> int:
