@@ -128,5 +128,12 @@ def pytest_collection_modifyitems(config, items):
     case) ``slow``: ``make test-fast`` is ``pytest -m 'not slow'``."""
     for item in items:
         nodeid = item.nodeid
-        if nodeid in SLOW_TESTS or nodeid.split("[", 1)[0] in SLOW_TESTS:
+        if (
+            nodeid in SLOW_TESTS
+            or nodeid.split("[", 1)[0] in SLOW_TESTS
+            or any(
+                s.startswith(nodeid.split("[", 1)[0] + "[") and nodeid.startswith(s)
+                for s in SLOW_TESTS
+            )
+        ):  # pytest --durations cuts a parameter id at its first space: a prefix then
             item.add_marker(pytest.mark.slow)
