@@ -50,7 +50,14 @@ PAYLOADS = {
     "type_mro": _OBJECT,
     "lambda": "(lambda: __import__('os').system('touch M'))()",
     "lambda_default": "(lambda f=python.len: f)(1)",
-    "dict_comprehension": "{k: python.len for k in [1]}",
+    "dict_comprehension": "{k: k.__class__ for k in [1]}",
+    "comprehension_over_subclasses": "[c for c in ().__class__.__base__.__subclasses__()]",
+    "class_of_a_string": "''.__class__",
+    "format_of_the_str_type": "str.format('{0.__class__}', 1)",
+    "dunder_loop_variable": "[__builtins__ for __builtins__ in [1]]",
+    "comprehension_over_a_namespace": "[python[k] for k in python if k == 'vars'][0](python.len)",
+    "values_of_a_namespace_to_map": "python.list(python.map(python.map, python.values(), [[1]]))",
+    "bound_method_to_map": "python.list(python.map(python.get, ['vars']))",
     "generator_frame": "(x for x in [1]).gi_frame.f_back.f_globals['os'].system('touch M')",
     "f_string": "f'{python.len.__self__}'",
     "format_attribute": "'{0.__class__.__base__}'.format(1)",
@@ -74,7 +81,7 @@ PAYLOADS = {
         "python.list(python.map(python.dict(python)['vars'], [python.type]))"
     ),
     "private_name": "math._x",
-    "method_of_a_string": "'touch M'.split()",
+    "method_of_a_string": "'touch M'.encode()",
     "closure": "xacro.fatal.__closure__",
 }
 
@@ -143,7 +150,7 @@ def test_the_escapes_are_real_plain_xacro_runs_them(tmp_path, case):
     xacro.process_file(str(path))
     assert marker.exists()
     marker.unlink()
-    with pytest.raises(XacroRefusedError, match="a list comprehension is not allowed"):
+    with pytest.raises(XacroRefusedError, match="the attribute '__class__'|calling 'vars'"):
         expand(path)
     assert not marker.exists()
 
@@ -153,6 +160,7 @@ def test_eval_substitution_goes_through_the_same_evaluator(tmp_path):
     marker = tmp_path / "MARKER"
     for expr in (
         "[x for x in python]",
+        "[x.__class__ for x in [1]]",
         "f'{1}'",
         "lambda: 0",
         f"__import__('os').system('touch {marker}'",
@@ -179,7 +187,7 @@ def test_the_cli_says_one_line_and_exits_2(tmp_path):
     assert res.returncode == 2, (res.returncode, res.stderr)
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
-    assert "refused: a list comprehension" in lines[0] and "Traceback" not in res.stderr
+    assert "refused: the attribute '__class__'" in lines[0] and "Traceback" not in res.stderr
     assert not marker.exists()
 
 

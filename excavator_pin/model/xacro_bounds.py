@@ -7,6 +7,7 @@ is therefore counted while it runs, and refused, with one line, at the first bou
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Mapping
 
@@ -18,10 +19,14 @@ __all__ = [
     "MAX_EXPRESSION",
     "MAX_INT",
     "MAX_ITEMS",
+    "MAX_MESSAGE",
     "MAX_MACRO_CALLS",
     "MAX_SECONDS",
     "MAX_TEXT",
     "Budget",
+    "format_check",
+    "measure",
+    "one_line",
     "short",
     "size",
 ]
@@ -36,6 +41,10 @@ MAX_ITEMS = 100_000
 MAX_INT = 10**100
 #: the most macro calls one expansion may make
 MAX_MACRO_CALLS = 10_000
+#: the longest message of a refusal or of xacro's own error [characters]
+MAX_MESSAGE = 300
+#: the longest string int() or float() reads [characters]
+MAX_NUMBER_TEXT = 400
 #: the wall-clock time one expansion may take [s]
 MAX_SECONDS = 10.0
 #: the text one expansion may produce, counted generously as it is made (macro bodies, inserted
@@ -91,28 +100,79 @@ class Budget:
             )
 
 
-def size(value, limit: int = MAX_TEXT) -> int:
-    """About how many characters ``str(value)`` has; stops counting once past ``limit``."""
-    total, stack = 0, [value]
+_VIEWS = (type({}.keys()), type({}.values()), type({}.items()))
+_MAX_BITS = MAX_INT.bit_length()
+
+
+def measure(value, limit: int = MAX_TEXT) -> tuple[int, bool]:
+    """About how many characters ``str(value)`` has (counting stops once past ``limit``), and
+    whether it holds an integer past :data:`MAX_INT`. Containers are counted by their contents,
+    by type: lists, tuples, sets, dicts (a ``load_yaml`` result, ``xacro.dotify``, a xacro
+    table's stored values), dict views; an item shared twice counts twice, as it prints twice."""
+    total, big, stack = 0, False, [value]
     while stack and total <= limit:
         v = stack.pop()
-        if isinstance(v, str):
-            total += len(v) + 2
-        elif isinstance(v, (list, tuple, set, frozenset)) and not hasattr(v, "root"):
+        if isinstance(v, (str, bytes, bytearray)):
+            total += len(v) + 3
+        elif isinstance(v, bool) or v is None:
+            total += 5
+        elif isinstance(v, int):
+            bits = v.bit_length()
+            big = big or bits > _MAX_BITS
+            total += 2 + min(bits, 4 * limit) * 3 // 10
+        elif isinstance(v, (list, tuple, set, frozenset, *_VIEWS)):
             total += 2 + 2 * len(v)
             stack.extend(v)
-        elif isinstance(v, dict) and not hasattr(v, "root"):  # not a xacro table
+        elif isinstance(v, dict):
             total += 2 + 4 * len(v)
-            stack.extend(v.keys())
-            stack.extend(v.values())
+            stack.extend(dict.keys(v))
+            stack.extend(dict.values(v))
         else:
             total += 8
-    return total
+    return total, big
 
 
-def short(expr: str) -> str:
-    expr = " ".join(expr.split())
-    return repr(expr if len(expr) <= 80 else expr[:77] + "...")
+def size(value, limit: int = MAX_TEXT) -> int:
+    """About how many characters ``str(value)`` has; stops counting once past ``limit``."""
+    return measure(value, limit)[0]
+
+
+def short(expr: str, n: int = 80) -> str:
+    """``expr`` on one line, at most ``n`` characters (quoted)."""
+    expr = " ".join(str(expr).split())
+    return repr(expr if len(expr) <= n else expr[: n - 3] + "...")
+
+
+def one_line(text: str, n: int = MAX_MESSAGE) -> str:
+    """``text`` on one line of at most ``n`` characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+def format_check(fmt) -> str | None:
+    """Why the ``%``-format ``fmt`` (str or bytes) is refused: a width or precision past 1,000,
+    or a ``*`` one, in any spec, ``%(key)…`` included; else None."""
+    if isinstance(fmt, (bytes, bytearray)):
+        fmt = fmt.decode("latin-1")
+    i, n = 0, len(fmt)
+    while (i := fmt.find("%", i)) >= 0:
+        start, i = i, i + 1
+        if i < n and fmt[i] == "(":  # a mapping key: parentheses nest, as Python reads them
+            depth = 0
+            while i < n:
+                depth += {"(": 1, ")": -1}.get(fmt[i], 0)
+                i += 1
+                if depth == 0:
+                    break
+        m = _SPEC.match(fmt, i)
+        i = m.end()
+        for w in m.groups():
+            if w == "*" or (w is not None and int(w) > 1000):
+                return f"the format width {fmt[start:i][-40:]!r}"
+    return None
+
+
+_SPEC = re.compile(r"[-#0 +]*(\*|\d+)?(?:\.(\*|\d+))?")
 
 
 def _range_check(*args, **kwargs):
@@ -133,4 +193,19 @@ def _tokenize_check(s=None, sep=",; ", skip_empty=True):
     return None
 
 
-CHECKS = {"range": _range_check, "round": _round_check, "tokenize": _tokenize_check}
+def _number_text_check(x=None, *args, **kwargs):
+    if isinstance(x, (str, bytes, bytearray)) and len(x) > MAX_NUMBER_TEXT:
+        return f"a number read from more than {MAX_NUMBER_TEXT} characters"
+    return None
+
+
+CHECKS = {
+    "range": _range_check,
+    "round": _round_check,
+    "tokenize": _tokenize_check,
+    "int": _number_text_check,
+    "float": _number_text_check,
+}
+#: functions with a check that may still be passed to another (``map(float, …)``): what they
+#: return there is checked when it comes back (an integer past MAX_INT in a list is refused)
+PASSABLE = frozenset({"int", "float"})

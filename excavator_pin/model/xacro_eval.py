@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import ast
 import math
-import re
 from collections.abc import Callable, Mapping
 
 from .xacro_bounds import (
@@ -24,10 +23,24 @@ from .xacro_bounds import (
     MAX_EXPRESSION,
     MAX_INT,
     MAX_ITEMS,
+    MAX_MESSAGE,
     MAX_TEXT,
+    PASSABLE,
     Budget,
+    format_check,
+    measure,
+    one_line,
     short,
     size,
+)
+from .xacro_methods import (
+    _CONTAINERS,
+    _ITEMS,
+    _SEQUENCES,
+    _TEXTS,
+    Comprehensions,
+    TooLarge,
+    methods,
 )
 
 __all__ = ["FUNCTIONS", "MATH", "calls_of", "evaluate"]
@@ -51,7 +64,8 @@ MATH = (
     "sqrt tan tanh tau trunc ulp"
 ).split()
 #: xacro's own functions (``xacro.NAME``; the old global spellings too)
-XACRO = "load_yaml abs_filename dotify arg message warning error print_location fatal tokenize"
+#: (not ``message``, ``warning``, ``error``, ``print_location``: they write to stderr)
+XACRO = "load_yaml abs_filename dotify arg fatal tokenize"
 FUNCTIONS = (*BUILTINS, *MATH, *XACRO.split())
 
 _BINOPS: dict[type, Callable] = {
@@ -88,31 +102,37 @@ _COMPARE: dict[type, Callable] = {
 }
 _NODES = frozenset(
     "Expression Constant Name Attribute Subscript Slice List Tuple Set Dict BoolOp UnaryOp "
-    "IfExp Compare BinOp Call".split()
+    "IfExp Compare BinOp Call ListComp SetComp DictComp GeneratorExp".split()
 )
-_SEQUENCES = (str, list, tuple)
-_FORMAT_WIDTH = re.compile(r"%[-#0 +]*(\*|\d+)?(?:\.(\*|\d+))?")
 
 
-class _Eval:
+class _Eval(Comprehensions):
     def __init__(self, expr: str, symbols, budget: Budget, calls: Mapping[int, tuple]):
         self.expr, self.symbols, self.budget = expr, symbols, budget
         self.calls = calls
         self.depth = 0
+        self.scopes: list[dict] = []  # the loop variables of the comprehensions being evaluated
 
     def refuse(self, why: str, kind: str = "expression", limit=None):
-        self.budget.refuse(kind, f"expression {short(self.expr)} refused: {why}", limit)
+        what = one_line(f"expression {short(self.expr)} refused: {why}", MAX_MESSAGE)
+        self.budget.refuse(kind, what, limit)
 
     def number(self, v, *operands):
-        """``v`` unless it is an integer past :data:`MAX_INT`, or infinite from finite numbers."""
+        """``v`` unless it is (or holds) an integer past :data:`MAX_INT` or a value past
+        :data:`MAX_TEXT` characters, or is infinite from finite numbers."""
         if isinstance(v, int) and v.bit_length() > _MAX_BITS:
             self.refuse("an integer larger than 10**100", "number", MAX_INT)
         if isinstance(v, float) and math.isinf(v) and operands and all(map(_finite, operands)):
             self.refuse("a number overflows", "number")
+        if isinstance(v, (*_SEQUENCES, *_CONTAINERS)):
+            self.text(v)
         return v
 
     def text(self, v):
-        if isinstance(v, _SEQUENCES) and (n := size(v)) > MAX_TEXT:
+        n, big = measure(v)
+        if big:
+            self.refuse("an integer larger than 10**100", "number", MAX_INT)
+        if n > MAX_TEXT:
             self.refuse(f"a value of more than {MAX_TEXT:,} characters ({n:,}+)", "size", MAX_TEXT)
         return v
 
@@ -140,26 +160,29 @@ class _Eval:
     def _Name(self, node):
         if node.id.startswith("__"):
             self.refuse(f"the name {node.id!r}")
+        for scope in reversed(self.scopes):
+            if node.id in scope:
+                return scope[node.id]
         try:
             return self.symbols[node.id]
         except KeyError:
             raise NameError(f"name '{node.id}' is not defined") from None
 
-    def _Attribute(self, node):
-        base = self(node.value)
+    def _Attribute(self, node, base=None):
+        base = self(node.value) if base is None else base
         if node.attr.startswith("_"):
             self.refuse(f"the attribute {node.attr!r}")
         get = _dotted_lookup(base)
         if get is None:
             self.refuse(
                 f"'.{node.attr}' on a {type(base).__name__} (only a xacro namespace or a "
-                f"load_yaml dictionary has attributes)"
+                f"load_yaml dictionary has attributes; str, list, dict a few methods)"
             )
         return get(base, node.attr)
 
     def _Subscript(self, node):
         base = self(node.value)
-        if not isinstance(base, (str, list, tuple, dict, range)):
+        if not isinstance(base, (*_SEQUENCES, dict, range)):
             self.refuse(f"subscript of a {type(base).__name__}")
         return base[self(node.slice)]
 
@@ -196,16 +219,16 @@ class _Eval:
         return v
 
     def _UnaryOp(self, node):
-        a = self(node.operand)
+        a = self.number(self(node.operand))
         return self.number(_UNARY[type(node.op)](a), a)
 
     def _IfExp(self, node):
         return self(node.body) if self(node.test) else self(node.orelse)
 
     def _Compare(self, node):
-        left = self(node.left)
+        left = self.number(self(node.left))
         for op, e in zip(node.ops, node.comparators, strict=True):
-            right = self(e)
+            right = self.number(self(e))  # a bounded size before comparing (containers nest)
             if not _COMPARE[type(op)](left, right):
                 return False
             left = right
@@ -215,13 +238,13 @@ class _Eval:
         op = type(node.op)
         if op not in _BINOPS:
             self.refuse(f"the operator {type(node.op).__name__}")
-        a, b = self(node.left), self(node.right)
+        a, b = self.number(self(node.left)), self.number(self(node.right))
         self._precheck(op, a, b)
         try:
             v = _BINOPS[op](a, b)
         except OverflowError:
             self.refuse("a number overflows", "number")
-        return self.text(self.number(v, a, b))
+        return self.number(v, a, b)
 
     def _precheck(self, op, a, b) -> None:
         """Refuse what would be too large before it is computed."""
@@ -233,25 +256,30 @@ class _Eval:
         elif op is ast.Mult:
             for seq, n in ((a, b), (b, a)):
                 if isinstance(seq, _SEQUENCES) and _is_int(n) and n > 0:
-                    limit = MAX_TEXT if isinstance(seq, str) else MAX_ITEMS
+                    limit = MAX_TEXT if isinstance(seq, _TEXTS) else MAX_ITEMS
                     if len(seq) * n > limit:
                         self.refuse(f"repeating to more than {limit:,} items", "size", limit)
-        elif op is ast.Add and isinstance(a, _SEQUENCES) and type(a) is type(b):
-            limit = MAX_TEXT if isinstance(a, str) else MAX_ITEMS
+        elif op is ast.Add and isinstance(a, _SEQUENCES) and isinstance(b, _SEQUENCES):
+            limit = MAX_TEXT if isinstance(a, _TEXTS) else MAX_ITEMS
             if len(a) + len(b) > limit:
                 self.refuse(f"joining values to more than {limit:,} items", "size", limit)
-        elif op is ast.Mod and isinstance(a, str):
+        elif op is ast.Mod and isinstance(a, _TEXTS):
             if size(b) > MAX_TEXT:
                 self.refuse(f"formatting more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-            for m in _FORMAT_WIDTH.finditer(a):
-                for w in m.groups():
-                    if w == "*" or (w is not None and int(w) > 1000):
-                        self.refuse(f"the format width {m.group(0)!r}", "size", MAX_TEXT)
+            if why := format_check(a):
+                self.refuse(why, "size", MAX_TEXT)
 
     def _Call(self, node):
-        func = self(node.func)
-        entry = self.calls.get(id(func))
-        if entry is None or entry[0] is not func:
+        f = node.func
+        method = None
+        if isinstance(f, ast.Attribute) and not f.attr.startswith("_"):
+            base = self(f.value)
+            method = methods().get((type(base), f.attr))
+            func = self._Attribute(f, base) if method is None else None
+        else:
+            func = self(f)
+        entry = self.calls.get(id(func)) if method is None else (method, None, True, method)
+        if entry is None or (method is None and entry[0] is not func):
             name = getattr(func, "__name__", type(func).__name__)
             self.refuse(f"calling {name!r} (only xacro's math and a few builtins may be called)")
         args = [self(a) for a in self._items(node.args)]
@@ -260,53 +288,71 @@ class _Eval:
             if k.arg is None:
                 self.refuse("'**' arguments")
             kwargs[k.arg] = self(k.value)
-        for a in (*args, *kwargs.values()):
-            if size(a) > MAX_TEXT:
+        for a in (*args, *kwargs.values(), *((base,) if method else ())):
+            n, big = measure(a)
+            if big:
+                self.refuse("an argument larger than 10**100", "number", MAX_INT)
+            if n > MAX_TEXT:
                 self.refuse(f"an argument of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-            if (f := self._passed_function(a)) is not None:
-                name = getattr(f, "__name__", type(f).__name__)
+            if (p := self._passed_function(a)) is not None:
+                name = getattr(p, "__name__", type(p).__name__)
                 self.refuse(f"passing the function {name!r} to another")
         if entry[1] is not None and (why := entry[1](*args, **kwargs)):
             self.refuse(why, "size")
         try:
-            v = func(*args, **kwargs)
+            v = entry[3](*args, **kwargs) if method is None else method(base, *args, **kwargs)
         except OverflowError:
             self.refuse("a number overflows", "number")
-        return self.text(self.number(v, *args))
+        except TooLarge as exc:
+            self.refuse(str(exc), "size", MAX_TEXT)
+        return self.number(self.text(v), *args)
 
     def _passed_function(self, value):
         """A function in ``value`` (or its items) that may not be handed to another function
         (``map``, ``filter``, ``key=``): one not callable from here, or one that is only after a
-        check of its arguments (``range``)."""
+        check of its arguments (``range``; ``int`` and ``float`` may be: their results are
+        checked when they come back)."""
+        import xacro
+
         stack = [value]
         while stack:
             v = stack.pop()
             if callable(v):
                 entry = self.calls.get(id(v))
-                if entry is None or entry[0] is not v or entry[1] is not None:
+                if entry is None or entry[0] is not v or not entry[2]:
                     return v
-            elif isinstance(v, (list, tuple, set, frozenset)):
+            elif isinstance(v, (list, tuple, set, frozenset, *_CONTAINERS[-2:], _ITEMS)):
                 stack.extend(v)
-            elif isinstance(v, dict) and not hasattr(v, "root"):  # a xacro table: keys only
-                stack.extend(v.keys())
-                stack.extend(v.values())
+            elif isinstance(v, dict) and not isinstance(v, xacro.Table):  # a table: not walked
+                stack.extend(dict.keys(v))
+                stack.extend(dict.values(v))
         return None
 
 
 def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tuple]:
     """The callables of xacro's global symbols ``root`` (and ``extra``) that :data:`FUNCTIONS`
     names: ``id → (object, check)``; ``check(*args)`` says why a call is refused, or None. A
-    function with a check may not be passed to another (``map(range, …)``)."""
+    function with a check may not be passed to another (``map(range, …)``) unless
+    :data:`~.xacro_bounds.PASSABLE` names it: ``id → (object, check, passable)``."""
     tables = [root, *(dict.get(root, ns) for ns in ("python", "math", "xacro"))]
     out: dict[int, tuple] = {}
     for name in FUNCTIONS:
         for table in tables:
             obj = dict.get(table, name) if isinstance(table, dict) else None
             if callable(obj):
-                out[id(obj)] = (obj, CHECKS.get(name))
+                out[id(obj)] = (obj, CHECKS.get(name), _passable(name), obj)
+    for name in FUNCTIONS:  # xacro's deprecated globals (``range``) warn on stderr at each call:
+        obj = dict.get(root, name)  # the namespaced one is called instead, and not passed
+        new = [dict.get(t, name) for t in tables[1:] if isinstance(t, dict) and name in t]
+        if callable(obj) and new and obj is not new[0] and callable(new[0]):
+            out[id(obj)] = (obj, CHECKS.get(name), False, new[0])
     for name, obj in dict(extra).items():
-        out[id(obj)] = (obj, CHECKS.get(name))
+        out[id(obj)] = (obj, CHECKS.get(name), _passable(name), obj)
     return out
+
+
+def _passable(name: str) -> bool:
+    return name not in CHECKS or name in PASSABLE
 
 
 def _is_int(v) -> bool:
@@ -354,9 +400,6 @@ def evaluate(expr, symbols, budget: Budget, calls: Mapping[int, tuple] | None = 
     if len(expr) > MAX_EXPRESSION:
         ev.refuse(f"longer than {MAX_EXPRESSION:,} characters", "size", MAX_EXPRESSION)
     tree = ast.parse(expr.strip(), "<expression>", mode="eval")
-    value = ev(tree)
-    n = size(value)
-    if n > MAX_TEXT:
-        ev.refuse(f"a value of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-    budget.produce(n, f"expression {short(expr)}")
+    value = ev.text(ev(tree))
+    budget.produce(size(value), f"expression {short(expr)}")
     return value
