@@ -30,12 +30,14 @@ import math
 import os
 import re
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from ..errors import ExcavatorModelError
 from .urdf_tree import MAX_URDF_BYTES
+from .xacro_bounds import MAX_MESSAGE, one_line, short
 from .xacro_eval import MATH, Budget, calls_of, evaluate
 
 __all__ = ["expand", "expand_to_file", "is_xacro"]
@@ -127,11 +129,17 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
             f"({roots}); add its package with --package-dir NAME=PATH",
         )
 
+    def not_regular(what: str, f) -> None:  # a FIFO, a device, a folder: never opened
+        with contextlib.suppress(OSError):  # missing: xacro says so (or skips it, optional)
+            if not stat.S_ISREG(os.stat(os.path.realpath(f)).st_mode):
+                budget.refuse("path", f"{what} {str(f)!r} is not a regular file")
+
     def guarded_parse(inp, filename=None):
         if filename is not None:
             f = Path(filename)
             if str(f) != str(path) and not _inside(f, allowed):
                 outside("includes", f)
+            not_regular("include", f)
             if f.is_file() and f.stat().st_size > MAX_URDF_BYTES:
                 budget.refuse("size", f"include {str(f)!r} is larger than {MAX_URDF_BYTES:,} bytes")
             if f.is_file():
@@ -143,9 +151,13 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
         names = [spec]
         if re.search("[*[?]+", spec):  # a glob: its folder checked before it is listed
             folder = os.path.dirname(re.split("[*[?]", spec, maxsplit=1)[0])
+            if ".." in Path(spec[len(folder) :]).parts:  # past the folder checked
+                budget.refuse("path", f"include {short(spec, 200)}: no '..' after a wildcard")
             if not _inside(Path(folder), allowed):
                 outside("includes", spec)
             names = sorted(glob.glob(spec))
+            if not all(_inside(Path(n), allowed) for n in names):  # a match through a link
+                outside("includes", spec)  # named by the pattern only, no match
             if not names:
                 xacro.warning(xacro.include_no_matches_msg.format(spec))
         for name in names:
@@ -156,6 +168,7 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
         f = Path(abs_filename(spec))
         if not _inside(f, allowed):
             outside("reads (load_yaml)", f)
+        not_regular("load_yaml", f)
         if not f.is_file() or f.stat().st_size > MAX_URDF_BYTES:
             budget.refuse(
                 "size",
@@ -303,7 +316,7 @@ def expand(
         own = (budget.refused if budget else None) or _model_error(exc)
         if own is not None:
             raise own from None
-        text = " ".join(str(exc).split()) or type(exc).__name__
+        text = one_line(str(exc) or type(exc).__name__, MAX_MESSAGE)
         raise ExcavatorModelError(f"{path}: xacro cannot expand it: {text}") from None
     if budget.refused is not None:  # refused, and the refusal caught inside xacro
         raise budget.refused
