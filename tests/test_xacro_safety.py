@@ -58,6 +58,10 @@ PAYLOADS = {
     "comprehension_over_a_namespace": "[python[k] for k in python if k == 'vars'][0](python.len)",
     "values_of_a_namespace_to_map": "python.list(python.map(python.map, python.values(), [[1]]))",
     "bound_method_to_map": "python.list(python.map(python.get, ['vars']))",
+    "generator_hiding_a_function": (
+        "python.list(python.map(python.list, python.map(python.map, "
+        "(f for f in [python.vars]), [[xacro]])))"
+    ),
     "generator_frame": "(x for x in [1]).gi_frame.f_back.f_globals['os'].system('touch M')",
     "f_string": "f'{python.len.__self__}'",
     "format_attribute": "'{0.__class__.__base__}'.format(1)",

@@ -93,7 +93,7 @@ class Comprehensions:
     """List, set and dict comprehensions and generator expressions of :class:`.xacro_eval._Eval`:
     each item through the same whitelist, the loop variables in a scope of their own (they
     shadow properties), at most :data:`MAX_ITEMS` steps and :data:`MAX_TEXT` characters; a
-    generator is evaluated at once (an iterator over the list)."""
+    generator is evaluated at once (to a tuple)."""
 
     scopes: list[dict]
 
@@ -104,7 +104,9 @@ class Comprehensions:
         return self._comprehension(node, lambda: self(node.elt), set)
 
     def _GeneratorExp(self, node):
-        return iter(self._comprehension(node, lambda: self(node.elt), list))
+        # a tuple, not an iterator: what it holds stays visible to the check of what is
+        # passed to another function (``map(map, (f for f in [python.vars]), …)``)
+        return self._comprehension(node, lambda: self(node.elt), tuple)
 
     def _DictComp(self, node):
         return self._comprehension(node, lambda: (self(node.key), self(node.value)), dict)
