@@ -319,3 +319,16 @@ def test_an_integer_past_the_limit_is_refused_before_any_operation(expr):
     table["a"] = 1 << 4_000_000
     with pytest.raises(XacroRefusedError, match="larger than 10\\*\\*100"):
         evaluate(expr, table, Budget("e", calls_of(xacro._global_symbols)))
+
+
+def test_the_docs_state_the_methods_and_the_message_rule():
+    from conftest import REPO
+
+    from excavator_pin.model import xacro_methods
+
+    text = (REPO / "docs" / "guide" / "bring_your_model.md").read_text(encoding="utf-8")
+    text = " ".join(text.split())
+    for names in ("STR_METHODS", "SEQUENCE_METHODS", "DICT_METHODS", "NAMESPACE_METHODS"):
+        assert " ".join(getattr(xacro_methods, names)) in text, names
+    for rule in ("`print_location` are not callable", "comprehensions", "regular file", "300"):
+        assert rule in text, rule

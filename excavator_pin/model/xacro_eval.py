@@ -4,9 +4,11 @@ An expression may hold numbers, strings, ``None``/``True``/``False``; arithmetic
 ``and``/``or``/``not``, ``a if c else b``; list, tuple, set and dict literals, subscripts and
 slices; names of properties, macro arguments and xacro's symbols (looked up in xacro's table
 only); ``ns.key`` on a xacro namespace (``math.pi``, ``xacro.load_yaml``, an include's ``ns``)
-or a ``load_yaml`` result, never on anything else nor a name starting with ``_``; and calls of
-the functions in :data:`FUNCTIONS` only. Nothing else (comprehensions, lambdas, f-strings,
-starred arguments, ``:=``, methods such as ``str.format``) is evaluated: it is refused.
+or a ``load_yaml`` result, never on anything else nor a name starting with ``_``; calls of
+the functions in :data:`FUNCTIONS` and of the read-only methods of
+:mod:`.xacro_methods` only; comprehensions (each item through this whitelist). Nothing else
+(lambdas, f-strings, starred arguments, ``:=``, other methods such as ``str.format``) is
+evaluated: it is refused.
 
 Each runs within the expansion's :class:`~.xacro_bounds.Budget`; each refusal is an
 :class:`~excavator_pin.errors.XacroRefusedError` of one line.

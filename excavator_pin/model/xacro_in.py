@@ -14,8 +14,9 @@ A model file is data, never code: ``${…}`` and ``$(eval …)`` are evaluated b
 :mod:`.xacro_eval` (an AST whitelist, not Python's ``eval``), ``$(env NAME)`` is refused and
 ``$(optenv NAME DEFAULT)`` is DEFAULT, and the expansion is bounded while it runs
 (:mod:`.xacro_bounds`). The loader's limits hold: the xacro file and every file it includes or
-``load_yaml`` reads must lie, symlinks resolved, inside the file's own package (or folder) or a
-package root, each at most :data:`~.urdf_tree.MAX_URDF_BYTES`; the expanded URDF is checked
+``load_yaml`` reads must be a regular file and lie, symlinks resolved, inside the file's own
+package (or folder) or a package root (each match of a glob too), each at most
+:data:`~.urdf_tree.MAX_URDF_BYTES`; the expanded URDF is checked
 like any other. It is written to a temporary file of this process
 (:func:`expand_to_file`), which the loader reads; the CLI copies it beside the outputs.
 """

@@ -140,7 +140,7 @@ class Comprehensions:
             if state["items"] > MAX_ITEMS:
                 self.refuse(f"a comprehension of more than {MAX_ITEMS:,} steps", "size", MAX_ITEMS)
             self.budget.tick()
-            self._bind(g.target, v)
+            self._bind(g.target, self.number(v) if isinstance(v, int) else v)
             if all(self(c) for c in g.ifs):
                 self._loop(generators[1:], item, out, state)
 
