@@ -189,7 +189,7 @@ def test_a_fifo_is_neither_included_nor_read_by_load_yaml(tmp_path):
 def test_the_message_functions_are_not_callable(tmp_path, capfd, name):
     macro = f'<xacro:macro name="m" params=""><link name="${{xacro.{name}(\'error: x\')}}"/>'
     macro += "</xacro:macro>" + "<xacro:m/>" * 2000
-    _refused(_robot(_pkg(tmp_path), macro), "expression", f"calling '{name}'|'wrapper'")
+    _refused(_robot(_pkg(tmp_path), macro), "expression", f"calling '{name}'")
     assert "error: x" not in capfd.readouterr().err
 
 

@@ -282,7 +282,8 @@ class _Eval(Comprehensions):
             func = self(f)
         entry = self.calls.get(id(func)) if method is None else (method, None, True, method)
         if entry is None or (method is None and entry[0] is not func):
-            name = getattr(func, "__name__", type(func).__name__)
+            name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
+            name = name or getattr(func, "__name__", type(func).__name__)
             self.refuse(f"calling {name!r} (only xacro's math and a few builtins may be called)")
         args = [self(a) for a in self._items(node.args)]
         kwargs = {}
