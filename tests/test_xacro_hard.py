@@ -127,12 +127,14 @@ def test_ordinary_formats_still_format():
         "python.list(python.map(python.int, ['f'*999990], [16]))",
         "python.list(python.map(python.int, ['f'*300], [16]))",
         "int('f'*500, 16)",
+        "python.list(python.map(python.divmod, python.map(python.int, ['f'*400000], [16]), [7]))",
+        "python.list(python.map(python.map, [python.int], [['1']]))",
         "float('1'*500)",
     ],
 )
 def test_integers_past_the_limit_are_refused_inside_containers_too(tmp_path, expr):
     err = _refused(_link(_pkg(tmp_path), expr))
-    assert err.kind in ("number", "size"), err
+    assert err.kind in ("number", "size", "expression"), err
 
 
 @pytest.mark.parametrize(
@@ -253,6 +255,9 @@ REAL = f"""<?xml version="1.0"?>
   <link name="comp_${{[float(s) for s in xacro.tokenize(v)]}}"
     gen="${{python.sum(x * x for x in range(4) if x)}}" shadow="${{[s for s in [1]]}}_${{s}}"
     nested="${{[(i, j) for i in range(2) for j in range(i, 2)]}}"
+    types="${{python.isinstance(cfg.mass, (python.int, python.float))}}"
+    ints="${{python.list(python.map(python.int, ['1', '2']))}}"
+    key="${{python.sorted(['10', '2'], key=python.int)}}"
     unpack="${{[k + str(n) for k, n in python.sorted(cfg.items()) if k != 'list']}}"/>
 </robot>
 """

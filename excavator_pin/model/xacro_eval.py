@@ -42,6 +42,7 @@ from .xacro_methods import (
     _TEXTS,
     Comprehensions,
     TooLarge,
+    describe,
     methods,
 )
 
@@ -145,7 +146,7 @@ class _Eval(Comprehensions):
             self.refuse(f"nested more than {_MAX_DEPTH} deep")
         try:
             if type(node).__name__ not in _NODES:
-                self.refuse(f"{_describe(node)} is not allowed in a model file")
+                self.refuse(f"{describe(node)} is not allowed in a model file")
             return getattr(self, "_" + type(node).__name__)(node)
         finally:
             self.depth -= 1
@@ -297,9 +298,12 @@ class _Eval(Comprehensions):
                 self.refuse("an argument larger than 10**100", "number", MAX_INT)
             if n > MAX_TEXT:
                 self.refuse(f"an argument of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-            if (p := self._passed_function(a)) is not None:
+            if (p := self._passed_function(a, entry[0] in (isinstance, issubclass))) is not None:
                 name = getattr(p, "__name__", type(p).__name__)
                 self.refuse(f"passing the function {name!r} to another")
+        if entry[0] not in (isinstance, issubclass):  # map(int, …): int checked at each call
+            args = [self._checked(a) for a in args]
+            kwargs = {k: self._checked(a) for k, a in kwargs.items()}
         if entry[1] is not None and (why := entry[1](*args, **kwargs)):
             self.refuse(why, "size")
         try:
@@ -310,26 +314,42 @@ class _Eval(Comprehensions):
             self.refuse(str(exc), "size", MAX_TEXT)
         return self.number(self.text(v), *args)
 
-    def _passed_function(self, value):
+    def _passed_function(self, value, as_type: bool = False):
         """A function in ``value`` (or its items) that may not be handed to another function
         (``map``, ``filter``, ``key=``): one not callable from here, or one that is only after a
-        check of its arguments (``range``; ``int`` and ``float`` may be: their results are
-        checked when they come back)."""
+        check of its arguments (``range``). ``int`` and ``float`` may be passed themselves
+        (:meth:`_checked`), and inside a tuple to ``isinstance`` (``as_type``) only."""
         import xacro
 
-        stack = [value]
+        stack = [(value, True)]
         while stack:
-            v = stack.pop()
+            v, top = stack.pop()
             if callable(v):
                 entry = self.calls.get(id(v))
                 if entry is None or entry[0] is not v or not entry[2]:
                     return v
+                if entry[1] is not None and not (top or as_type):
+                    return v
             elif isinstance(v, (list, tuple, set, frozenset, *_CONTAINERS[-2:], _ITEMS)):
-                stack.extend(v)
+                stack.extend((x, False) for x in v)
             elif isinstance(v, dict) and not isinstance(v, xacro.Table):  # a table: not walked
-                stack.extend(dict.keys(v))
-                stack.extend(dict.values(v))
+                stack.extend((x, False) for x in (*dict.keys(v), *dict.values(v)))
         return None
+
+    def _checked(self, f):
+        """``f`` itself, or for a function with a check (``int``, passed to ``map``) one that
+        checks each call and its result as a direct call would."""
+        entry = self.calls.get(id(f)) if callable(f) else None
+        if entry is None or entry[0] is not f or entry[1] is None:
+            return f
+        check, call = entry[1], entry[3]
+
+        def checked(*args, **kwargs):
+            if why := check(*args, **kwargs):
+                self.refuse(why, "size")
+            return self.number(call(*args, **kwargs))
+
+        return checked
 
 
 def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tuple]:
@@ -374,24 +394,6 @@ def _dotted_lookup(base):
         if isinstance(base, cls):
             return cls.__getattr__
     return None
-
-
-def _describe(node) -> str:
-    names = {
-        "ListComp": "a list comprehension",
-        "SetComp": "a set comprehension",
-        "DictComp": "a dict comprehension",
-        "GeneratorExp": "a generator expression",
-        "Lambda": "a lambda",
-        "JoinedStr": "an f-string",
-        "FormattedValue": "an f-string",
-        "NamedExpr": "':='",
-        "Starred": "a starred '*' item",
-        "Await": "await",
-        "Yield": "yield",
-        "YieldFrom": "yield",
-    }
-    return names.get(type(node).__name__, f"'{type(node).__name__}'")
 
 
 def evaluate(expr, symbols, budget: Budget, calls: Mapping[int, tuple] | None = None):

@@ -159,3 +159,18 @@ class Comprehensions:
                 self._bind(t, x)
         else:
             self.refuse(f"a {type(target).__name__} as a loop variable")
+
+
+def describe(node) -> str:
+    """What a refused AST node is, in words."""
+    names = {
+        "Lambda": "a lambda",
+        "JoinedStr": "an f-string",
+        "FormattedValue": "an f-string",
+        "NamedExpr": "':='",
+        "Starred": "a starred '*' item",
+        "Await": "await",
+        "Yield": "yield",
+        "YieldFrom": "yield",
+    }
+    return names.get(type(node).__name__, f"'{type(node).__name__}'")
