@@ -337,3 +337,12 @@ def test_the_docs_state_the_methods_and_the_message_rule():
         assert " ".join(getattr(xacro_methods, names)) in text, names
     for rule in ("`print_location` are not callable", "comprehensions", "regular file", "300"):
         assert rule in text, rule
+
+
+def test_nested_maps_are_checked_at_each_level(tmp_path):
+    """``map(repr, map(repr, …))`` doubles a string of backslashes at each level; a lazy map
+    would reach gigabytes before the result is measured. Each map is evaluated at once."""
+    inner = "['\\\\' * 1000]"
+    for _ in range(25):
+        inner = f"python.map(python.repr, {inner})"
+    _refused(_link(_pkg(tmp_path), f"python.list(python.map(python.len, {inner}))"), "size")

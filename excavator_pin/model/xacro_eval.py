@@ -37,10 +37,10 @@ from .xacro_bounds import (
 )
 from .xacro_methods import (
     _CONTAINERS,
-    _ITEMS,
     _SEQUENCES,
     _TEXTS,
     Comprehensions,
+    Passing,
     TooLarge,
     describe,
     methods,
@@ -109,7 +109,7 @@ _NODES = frozenset(
 )
 
 
-class _Eval(Comprehensions):
+class _Eval(Comprehensions, Passing):
     def __init__(self, expr: str, symbols, budget: Budget, calls: Mapping[int, tuple]):
         self.expr, self.symbols, self.budget = expr, symbols, budget
         self.calls = calls
@@ -306,50 +306,14 @@ class _Eval(Comprehensions):
             kwargs = {k: self._checked(a) for k, a in kwargs.items()}
         if entry[1] is not None and (why := entry[1](*args, **kwargs)):
             self.refuse(why, "size")
+        call = self._map if entry[3] is map else entry[3]
         try:
-            v = entry[3](*args, **kwargs) if method is None else method(base, *args, **kwargs)
+            v = call(*args, **kwargs) if method is None else method(base, *args, **kwargs)
         except OverflowError:
             self.refuse("a number overflows", "number")
         except TooLarge as exc:
             self.refuse(str(exc), "size", MAX_TEXT)
         return self.number(self.text(v), *args)
-
-    def _passed_function(self, value, as_type: bool = False):
-        """A function in ``value`` (or its items) that may not be handed to another function
-        (``map``, ``filter``, ``key=``): one not callable from here, or one that is only after a
-        check of its arguments (``range``). ``int`` and ``float`` may be passed themselves
-        (:meth:`_checked`), and inside a tuple to ``isinstance`` (``as_type``) only."""
-        import xacro
-
-        stack = [(value, True)]
-        while stack:
-            v, top = stack.pop()
-            if callable(v):
-                entry = self.calls.get(id(v))
-                if entry is None or entry[0] is not v or not entry[2]:
-                    return v
-                if entry[1] is not None and not (top or as_type):
-                    return v
-            elif isinstance(v, (list, tuple, set, frozenset, *_CONTAINERS[-2:], _ITEMS)):
-                stack.extend((x, False) for x in v)
-            elif isinstance(v, dict) and not isinstance(v, xacro.Table):  # a table: not walked
-                stack.extend((x, False) for x in (*dict.keys(v), *dict.values(v)))
-        return None
-
-    def _checked(self, f):
-        """``f`` itself, or for a function with a check (``int``, passed to ``map``) one that
-        checks each call and its result as a direct call would."""
-        entry = self.calls.get(id(f)) if callable(f) else None
-        if entry is None or entry[0] is not f or entry[1] is None:
-            return f
-        check, call = entry[1], entry[3]
-
-        def checked(*args, **kwargs):
-            if why := check(*args, **kwargs):
-                self.refuse(why, "size")
-            return self.number(call(*args, **kwargs))
-
-        return checked
 
 
 def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tuple]:

@@ -6,6 +6,9 @@ by the exact type of the value and the method's name in :func:`methods` (never b
 on the value), and only called (``x.name`` alone is not a value); those whose result can grow
 (``replace``, ``join``) are checked before they run. ``format``/``format_map`` are not among
 them (a format spec reaches attributes: ``'{0.__class__}'.format(1)``).
+
+Also here, as parts of the evaluator: comprehensions (:class:`Comprehensions`) and the
+functions handed to others (:class:`Passing`).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import functools
 import itertools
 from collections.abc import Callable
 
-from .xacro_bounds import MAX_ITEMS, MAX_TEXT, measure
+from .xacro_bounds import MAX_ITEMS, MAX_TEXT, measure, size
 
 __all__ = ["DICT_METHODS", "NAMESPACE_METHODS", "SEQUENCE_METHODS", "STR_METHODS", "TooLarge"]
 
@@ -159,6 +162,66 @@ class Comprehensions:
                 self._bind(t, x)
         else:
             self.refuse(f"a {type(target).__name__} as a loop variable")
+
+
+class Passing:
+    """Functions handed to others (``map(float, …)``, ``key=int``) by :class:`.xacro_eval._Eval`:
+    which may be, checked at each call; ``map`` itself evaluated at once."""
+
+    calls: dict
+
+    def _passed_function(self, value, as_type: bool = False):
+        """A function in ``value`` (or its items) that may not be handed to another function
+        (``map``, ``filter``, ``key=``): one not callable from here, or one that is only after a
+        check of its arguments (``range``). ``int`` and ``float`` may be passed themselves
+        (:meth:`_checked`), and inside a tuple to ``isinstance`` (``as_type``) only."""
+        import xacro
+
+        stack = [(value, True)]
+        while stack:
+            v, top = stack.pop()
+            if callable(v):
+                entry = self.calls.get(id(v))
+                if entry is None or entry[0] is not v or not entry[2]:
+                    return v
+                if entry[1] is not None and not (top or as_type):
+                    return v
+            elif isinstance(v, (list, tuple, set, frozenset, *_CONTAINERS[-2:], _ITEMS)):
+                stack.extend((x, False) for x in v)
+            elif isinstance(v, dict) and not isinstance(v, xacro.Table):  # a table: not walked
+                stack.extend((x, False) for x in (*dict.keys(v), *dict.values(v)))
+        return None
+
+    def _map(self, f, *iterables):
+        """``map``, evaluated at once to a tuple, each result checked as it comes: nested lazy
+        maps would grow unchecked (``map(repr, map(repr, …))`` doubles at each level)."""
+        if not iterables:
+            raise TypeError("map() must have at least two arguments.")
+        out, total = [], 0
+        for args in zip(*iterables, strict=False):  # as map: up to the shortest
+            self.budget.tick()
+            if len(out) >= MAX_ITEMS:
+                self.refuse(f"a map of more than {MAX_ITEMS:,} items", "size", MAX_ITEMS)
+            out.append(self.number(f(*args)))
+            total += size(out[-1])
+            if total > MAX_TEXT:
+                self.refuse(f"a map of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
+        return tuple(out)
+
+    def _checked(self, f):
+        """``f`` itself, or for a function with a check (``int``, passed to ``map``) one that
+        checks each call and its result as a direct call would."""
+        entry = self.calls.get(id(f)) if callable(f) else None
+        if entry is None or entry[0] is not f or entry[1] is None:
+            return f
+        check, call = entry[1], entry[3]
+
+        def checked(*args, **kwargs):
+            if why := check(*args, **kwargs):
+                self.refuse(why, "size")
+            return self.number(call(*args, **kwargs))
+
+        return checked
 
 
 def describe(node) -> str:
