@@ -346,3 +346,31 @@ def test_nested_maps_are_checked_at_each_level(tmp_path):
     for _ in range(25):
         inner = f"python.map(python.repr, {inner})"
     _refused(_link(_pkg(tmp_path), f"python.list(python.map(python.len, {inner}))"), "size")
+
+
+# -- keys of one hash (found while fixing the above) --------------------------------------------
+
+_ONE_HASH = "[i * (2**61 - 1) for i in python.range(2000)]"
+
+
+@pytest.mark.parametrize(
+    "expr",
+    [
+        f"python.len(python.set({_ONE_HASH}))",
+        f"python.len(python.dict(python.zip({_ONE_HASH}, python.range(2000))))",
+        f"python.len(xacro.dotify(python.zip({_ONE_HASH}, python.range(2000))))",
+        f"python.len([k for k in python.frozenset({_ONE_HASH})])",
+    ],
+)
+def test_a_set_or_dict_of_many_keys_of_one_hash_is_refused(tmp_path, expr):
+    """(``set`` of 100,000 such keys takes minutes; 2,000 show the check.)"""
+    _refused(_link(_pkg(tmp_path), expr), "expression", "one hash")
+
+
+def test_a_yaml_mapping_of_many_keys_of_one_hash_is_refused(tmp_path):
+    pkg = _pkg(tmp_path)
+    text = "".join(f"{i * (2**61 - 1)}: 0\n" for i in range(2000))
+    _refused(_link(pkg, "python.len(y)", _yaml(pkg, text)), "size", "one hash")
+    text = "".join(f"{i}: 0\n" for i in range(2000)) + "list: [1, 1, 1]\n"
+    assert 'name="2001"' in expand(_link(pkg, "python.len(y)", _yaml(pkg, text, "ok.yaml")))
+    assert 'name="3"' in expand(_link(pkg, "python.len(python.set([1] * 5000 + [2, 3]))"))

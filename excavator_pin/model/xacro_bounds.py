@@ -24,6 +24,7 @@ __all__ = [
     "MAX_SECONDS",
     "MAX_TEXT",
     "Budget",
+    "crowded",
     "format_check",
     "measure",
     "one_line",
@@ -135,6 +136,23 @@ def measure(value, limit: int = MAX_TEXT) -> tuple[int, bool]:
 def size(value, limit: int = MAX_TEXT) -> int:
     """About how many characters ``str(value)`` has; stops counting once past ``limit``."""
     return measure(value, limit)[0]
+
+
+def crowded(keys, limit: int = 16) -> bool:
+    """Whether more than ``limit`` distinct ``keys`` share one hash: a set or dict of them takes
+    quadratic time (``i * (2**61 - 1)`` all hash to 0; strings hash at random, numbers not)."""
+    seen: dict[int, list] = {}
+    for k in keys:
+        try:
+            same = seen.setdefault(hash(k), [])
+        except TypeError:  # unhashable: the set or dict refuses it itself
+            continue
+        if any(k is r or k == r for r in same):
+            continue
+        if len(same) >= limit:
+            return True
+        same.append(k)
+    return False
 
 
 def short(expr: str, n: int = 80) -> str:

@@ -200,12 +200,13 @@ class _Eval(Comprehensions, Passing):
         return tuple(self(e) for e in self._items(node.elts))
 
     def _Set(self, node):
-        return {self(e) for e in self._items(node.elts)}
+        return set(self._keys_spread([self(e) for e in self._items(node.elts)]))
 
     def _Dict(self, node):
         if any(k is None for k in node.keys):
             self.refuse("'**' in a dict literal")
-        return {self(k): self(v) for k, v in zip(node.keys, node.values, strict=True)}
+        pairs = [(self(k), self(v)) for k, v in zip(node.keys, node.values, strict=True)]
+        return dict(self._keys_spread(pairs, True))
 
     def _items(self, elts):
         for e in elts:
@@ -307,6 +308,8 @@ class _Eval(Comprehensions, Passing):
         if entry[1] is not None and (why := entry[1](*args, **kwargs)):
             self.refuse(why, "size")
         call = self._map if entry[3] is map else entry[3]
+        if method is None and args and _builds_table(entry[3]):  # set(…), dict(…), dotify(…)
+            args[0] = self._keys_spread(args[0], dict in getattr(entry[3], "__mro__", ()))
         try:
             v = call(*args, **kwargs) if method is None else method(base, *args, **kwargs)
         except OverflowError:
@@ -340,6 +343,10 @@ def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tup
 
 def _passable(name: str) -> bool:
     return name not in CHECKS or name in PASSABLE
+
+
+def _builds_table(f) -> bool:
+    return isinstance(f, type) and issubclass(f, (set, frozenset, dict))
 
 
 def _is_int(v) -> bool:

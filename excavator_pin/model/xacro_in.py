@@ -38,7 +38,7 @@ from pathlib import Path
 
 from ..errors import ExcavatorModelError
 from .urdf_tree import MAX_URDF_BYTES
-from .xacro_bounds import MAX_MESSAGE, one_line, short
+from .xacro_bounds import MAX_MESSAGE, crowded, one_line, short
 from .xacro_eval import MATH, Budget, calls_of, evaluate
 
 __all__ = ["expand", "expand_to_file", "is_xacro"]
@@ -230,6 +230,8 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     for m, new in ((xacro, module), (sa, subst)):
         for k, v in new.items():
             setattr(m, k, v)
+    if loader is not None:
+        _guard_yaml_keys(loader, budget)
     try:
         yield budget
     finally:
@@ -240,6 +242,32 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
                 loader.yaml_constructors = tags
             else:  # it had no table of its own: inherits SafeConstructor's again
                 del loader.yaml_constructors
+
+
+def _guard_yaml_keys(loader, budget: Budget) -> None:
+    """YAML mappings and sets of many distinct keys of one hash (``i * (2**61 - 1)``) are
+    refused before PyYAML builds them (quadratic: minutes for a file of 100,000 keys)."""
+    import yaml
+
+    for tag in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:set"):
+        plain = yaml.constructor.SafeConstructor.yaml_constructors[tag]
+
+        def guarded(constructor, node, plain=plain):
+            if isinstance(node, yaml.MappingNode):
+                keys = (
+                    constructor.construct_object(k)
+                    for k, _ in node.value
+                    if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge"
+                )
+                if crowded(keys):
+                    budget.refuse(
+                        "size",
+                        f"load_yaml: a mapping of many keys of one hash "
+                        f"(line {node.start_mark.line + 1})",
+                    )
+            return plain(constructor, node)
+
+        loader.add_constructor(tag, guarded)
 
 
 def _safe_loader():

@@ -18,7 +18,7 @@ import functools
 import itertools
 from collections.abc import Callable
 
-from .xacro_bounds import MAX_ITEMS, MAX_TEXT, measure, size
+from .xacro_bounds import MAX_ITEMS, MAX_TEXT, crowded, measure, size
 
 __all__ = ["DICT_METHODS", "NAMESPACE_METHODS", "SEQUENCE_METHODS", "STR_METHODS", "TooLarge"]
 
@@ -122,7 +122,7 @@ class Comprehensions:
             self._loop(node.generators, item, out, state)
         finally:
             self.scopes.pop()
-        return kind(out)
+        return kind(self._keys_spread(out, kind is dict) if kind in (set, dict) else out)
 
     def _loop(self, generators, item, out, state) -> None:
         if not generators:
@@ -207,6 +207,19 @@ class Passing:
             if total > MAX_TEXT:
                 self.refuse(f"a map of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
         return tuple(out)
+
+    def _keys_spread(self, items, pairs: bool = False):
+        """``items`` (a list if it was an iterator), unless the set or dict built of them
+        would have many distinct keys of one hash (quadratic: minutes for 100,000 keys);
+        ``pairs``: the keys are the first of each pair (a mapping's keys as they are)."""
+        if not isinstance(items, (list, tuple, set, frozenset, dict, str, bytes, range)):
+            items = list(itertools.islice(iter(items), MAX_ITEMS + 1))
+        keys = items
+        if pairs and not isinstance(items, dict):
+            keys = (p[0] for p in items if isinstance(p, (list, tuple)) and len(p) == 2)
+        if crowded(keys):
+            self.refuse("a set or dict of many keys of one hash (they take quadratic time)")
+        return items
 
     def _checked(self, f):
         """``f`` itself, or for a function with a check (``int``, passed to ``map``) one that
