@@ -374,3 +374,20 @@ def test_a_yaml_mapping_of_many_keys_of_one_hash_is_refused(tmp_path):
     text = "".join(f"{i}: 0\n" for i in range(2000)) + "list: [1, 1, 1]\n"
     assert 'name="2001"' in expand(_link(pkg, "python.len(y)", _yaml(pkg, text, "ok.yaml")))
     assert 'name="3"' in expand(_link(pkg, "python.len(python.set([1] * 5000 + [2, 3]))"))
+
+
+def test_yaml_parsing_runs_on_the_expansion_clock_and_the_hooks_go_afterwards(tmp_path):
+    """PyYAML takes tens of seconds over a 4 MB file: each node it composes checks the clock."""
+    import xacro
+    import yaml
+
+    from excavator_pin.model.xacro_in import _patched
+
+    path = _link(_pkg(tmp_path), "1")
+    with _patched(xacro, str, [path.parent], path) as budget:
+        assert yaml.safe_load("a: [1, 2]") == {"a": [1, 2]}
+        budget.deadline = 0.0  # past
+        with pytest.raises(XacroRefusedError, match="longer than"):
+            yaml.safe_load("a: [1, 2]")
+    assert "compose_node" not in vars(yaml.SafeLoader)
+    assert yaml.safe_load("{0: 1, 2305843009213693951: 2}") == {0: 1, 2305843009213693951: 2}

@@ -230,13 +230,26 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     for m, new in ((xacro, module), (sa, subst)):
         for k, v in new.items():
             setattr(m, k, v)
+    compose = vars(loader).get("compose_node") if loader is not None else None
     if loader is not None:
         _guard_yaml_keys(loader, budget)
+        base = loader.compose_node
+
+        def ticking(self, parent, index):  # PyYAML parses a 4 MB file for tens of seconds
+            budget.tick()
+            return base(self, parent, index)
+
+        loader.compose_node = ticking
     try:
         yield budget
     finally:
         for m, k, v in saved:
             setattr(m, k, v)
+        if loader is not None:
+            if compose is None:
+                del loader.compose_node
+            else:
+                loader.compose_node = compose
         if loader is not None and "yaml_constructors" in vars(loader):
             if tags:
                 loader.yaml_constructors = tags
