@@ -36,9 +36,9 @@ from .xacro_bounds import (
     size,
 )
 from .xacro_methods import (
-    _CONTAINERS,
-    _SEQUENCES,
-    _TEXTS,
+    CONTAINERS,
+    SEQUENCES,
+    TEXTS,
     Comprehensions,
     Passing,
     TooLarge,
@@ -127,7 +127,7 @@ class _Eval(Comprehensions, Passing):
             self.refuse("an integer larger than 10**100", "number", MAX_INT)
         if isinstance(v, float) and math.isinf(v) and operands and all(map(_finite, operands)):
             self.refuse("a number overflows", "number")
-        if isinstance(v, (*_SEQUENCES, *_CONTAINERS)):
+        if isinstance(v, (*SEQUENCES, *CONTAINERS)):
             self.text(v)
         return v
 
@@ -185,7 +185,7 @@ class _Eval(Comprehensions, Passing):
 
     def _Subscript(self, node):
         base = self(node.value)
-        if not isinstance(base, (*_SEQUENCES, dict, range)):
+        if not isinstance(base, (*SEQUENCES, dict, range)):
             self.refuse(f"subscript of a {type(base).__name__}")
         return base[self(node.slice)]
 
@@ -259,15 +259,15 @@ class _Eval(Comprehensions, Passing):
             self.refuse("a shift larger than 10**100", "number", MAX_INT)
         elif op is ast.Mult:
             for seq, n in ((a, b), (b, a)):
-                if isinstance(seq, _SEQUENCES) and _is_int(n) and n > 0:
-                    limit = MAX_TEXT if isinstance(seq, _TEXTS) else MAX_ITEMS
+                if isinstance(seq, SEQUENCES) and _is_int(n) and n > 0:
+                    limit = MAX_TEXT if isinstance(seq, TEXTS) else MAX_ITEMS
                     if len(seq) * n > limit:
                         self.refuse(f"repeating to more than {limit:,} items", "size", limit)
-        elif op is ast.Add and isinstance(a, _SEQUENCES) and isinstance(b, _SEQUENCES):
-            limit = MAX_TEXT if isinstance(a, _TEXTS) else MAX_ITEMS
+        elif op is ast.Add and isinstance(a, SEQUENCES) and isinstance(b, SEQUENCES):
+            limit = MAX_TEXT if isinstance(a, TEXTS) else MAX_ITEMS
             if len(a) + len(b) > limit:
                 self.refuse(f"joining values to more than {limit:,} items", "size", limit)
-        elif op is ast.Mod and isinstance(a, _TEXTS):
+        elif op is ast.Mod and isinstance(a, TEXTS):
             if size(b) > MAX_TEXT:
                 self.refuse(f"formatting more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
             if why := format_check(a):

@@ -32,10 +32,10 @@ DICT_METHODS = ("get", "keys", "values", "items")
 NAMESPACE_METHODS = ("get", "keys")
 
 
-_TEXTS = (str, bytes, bytearray)
-_SEQUENCES = (*_TEXTS, list, tuple)
-_CONTAINERS = (list, tuple, set, frozenset, dict, type({}.keys()), type({}.values()))
-_ITEMS = type({}.items())
+TEXTS = (str, bytes, bytearray)
+SEQUENCES = (*TEXTS, list, tuple)
+CONTAINERS = (list, tuple, set, frozenset, dict, type({}.keys()), type({}.values()))
+ITEMS_VIEW = type({}.items())
 _ITERATORS = tuple(
     type(x)
     for x in (iter([]), iter(()), iter(""), iter(range(0)), reversed([]), reversed(range(0)))
@@ -47,7 +47,7 @@ def _iterable(v) -> bool:
     not a xacro table (a namespace's stored values)."""
     import xacro
 
-    kinds = (*_SEQUENCES, *_CONTAINERS, _ITEMS, range, map, filter, zip, enumerate, reversed)
+    kinds = (*SEQUENCES, *CONTAINERS, ITEMS_VIEW, range, map, filter, zip, enumerate, reversed)
     return isinstance(v, (*kinds, *_ITERATORS)) and not isinstance(v, xacro.Table)
 
 
@@ -186,7 +186,7 @@ class Passing:
                     return v
                 if entry[1] is not None and not (top or as_type):
                     return v
-            elif isinstance(v, (list, tuple, set, frozenset, *_CONTAINERS[-2:], _ITEMS)):
+            elif isinstance(v, (list, tuple, set, frozenset, *CONTAINERS[-2:], ITEMS_VIEW)):
                 stack.extend((x, False) for x in v)
             elif isinstance(v, dict) and not isinstance(v, xacro.Table):  # a table: not walked
                 stack.extend((x, False) for x in (*dict.keys(v), *dict.values(v)))
