@@ -4,9 +4,11 @@ An expression may hold numbers, strings, ``None``/``True``/``False``; arithmetic
 ``and``/``or``/``not``, ``a if c else b``; list, tuple, set and dict literals, subscripts and
 slices; names of properties, macro arguments and xacro's symbols (looked up in xacro's table
 only); ``ns.key`` on a xacro namespace (``math.pi``, ``xacro.load_yaml``, an include's ``ns``)
-or a ``load_yaml`` result, never on anything else nor a name starting with ``_``; and calls of
-the functions in :data:`FUNCTIONS` only. Nothing else (comprehensions, lambdas, f-strings,
-starred arguments, ``:=``, methods such as ``str.format``) is evaluated: it is refused.
+or a ``load_yaml`` result, never on anything else nor a name starting with ``_``; calls of
+the functions in :data:`FUNCTIONS` and of the read-only methods of
+:mod:`.xacro_methods` only; comprehensions (each item through this whitelist). Nothing else
+(lambdas, f-strings, starred arguments, ``:=``, other methods such as ``str.format``) is
+evaluated: it is refused.
 
 Each runs within the expansion's :class:`~.xacro_bounds.Budget`; each refusal is an
 :class:`~excavator_pin.errors.XacroRefusedError` of one line.
@@ -16,7 +18,6 @@ from __future__ import annotations
 
 import ast
 import math
-import re
 from collections.abc import Callable, Mapping
 
 from .xacro_bounds import (
@@ -24,10 +25,25 @@ from .xacro_bounds import (
     MAX_EXPRESSION,
     MAX_INT,
     MAX_ITEMS,
+    MAX_MESSAGE,
     MAX_TEXT,
+    PASSABLE,
     Budget,
+    format_check,
+    measure,
+    one_line,
     short,
     size,
+)
+from .xacro_methods import (
+    CONTAINERS,
+    SEQUENCES,
+    TEXTS,
+    Comprehensions,
+    Passing,
+    TooLarge,
+    describe,
+    methods,
 )
 
 __all__ = ["FUNCTIONS", "MATH", "calls_of", "evaluate"]
@@ -51,7 +67,8 @@ MATH = (
     "sqrt tan tanh tau trunc ulp"
 ).split()
 #: xacro's own functions (``xacro.NAME``; the old global spellings too)
-XACRO = "load_yaml abs_filename dotify arg message warning error print_location fatal tokenize"
+#: (not ``message``, ``warning``, ``error``, ``print_location``: they write to stderr)
+XACRO = "load_yaml abs_filename dotify arg fatal tokenize"
 FUNCTIONS = (*BUILTINS, *MATH, *XACRO.split())
 
 _BINOPS: dict[type, Callable] = {
@@ -88,31 +105,37 @@ _COMPARE: dict[type, Callable] = {
 }
 _NODES = frozenset(
     "Expression Constant Name Attribute Subscript Slice List Tuple Set Dict BoolOp UnaryOp "
-    "IfExp Compare BinOp Call".split()
+    "IfExp Compare BinOp Call ListComp SetComp DictComp GeneratorExp".split()
 )
-_SEQUENCES = (str, list, tuple)
-_FORMAT_WIDTH = re.compile(r"%[-#0 +]*(\*|\d+)?(?:\.(\*|\d+))?")
 
 
-class _Eval:
+class _Eval(Comprehensions, Passing):
     def __init__(self, expr: str, symbols, budget: Budget, calls: Mapping[int, tuple]):
         self.expr, self.symbols, self.budget = expr, symbols, budget
         self.calls = calls
         self.depth = 0
+        self.scopes: list[dict] = []  # the loop variables of the comprehensions being evaluated
 
     def refuse(self, why: str, kind: str = "expression", limit=None):
-        self.budget.refuse(kind, f"expression {short(self.expr)} refused: {why}", limit)
+        what = one_line(f"expression {short(self.expr)} refused: {why}", MAX_MESSAGE)
+        self.budget.refuse(kind, what, limit)
 
     def number(self, v, *operands):
-        """``v`` unless it is an integer past :data:`MAX_INT`, or infinite from finite numbers."""
+        """``v`` unless it is (or holds) an integer past :data:`MAX_INT` or a value past
+        :data:`MAX_TEXT` characters, or is infinite from finite numbers."""
         if isinstance(v, int) and v.bit_length() > _MAX_BITS:
             self.refuse("an integer larger than 10**100", "number", MAX_INT)
         if isinstance(v, float) and math.isinf(v) and operands and all(map(_finite, operands)):
             self.refuse("a number overflows", "number")
+        if isinstance(v, (*SEQUENCES, *CONTAINERS)):
+            self.text(v)
         return v
 
     def text(self, v):
-        if isinstance(v, _SEQUENCES) and (n := size(v)) > MAX_TEXT:
+        n, big = measure(v)
+        if big:
+            self.refuse("an integer larger than 10**100", "number", MAX_INT)
+        if n > MAX_TEXT:
             self.refuse(f"a value of more than {MAX_TEXT:,} characters ({n:,}+)", "size", MAX_TEXT)
         return v
 
@@ -123,7 +146,7 @@ class _Eval:
             self.refuse(f"nested more than {_MAX_DEPTH} deep")
         try:
             if type(node).__name__ not in _NODES:
-                self.refuse(f"{_describe(node)} is not allowed in a model file")
+                self.refuse(f"{describe(node)} is not allowed in a model file")
             return getattr(self, "_" + type(node).__name__)(node)
         finally:
             self.depth -= 1
@@ -140,26 +163,29 @@ class _Eval:
     def _Name(self, node):
         if node.id.startswith("__"):
             self.refuse(f"the name {node.id!r}")
+        for scope in reversed(self.scopes):
+            if node.id in scope:
+                return scope[node.id]
         try:
             return self.symbols[node.id]
         except KeyError:
             raise NameError(f"name '{node.id}' is not defined") from None
 
-    def _Attribute(self, node):
-        base = self(node.value)
+    def _Attribute(self, node, base=None):
+        base = self(node.value) if base is None else base
         if node.attr.startswith("_"):
             self.refuse(f"the attribute {node.attr!r}")
         get = _dotted_lookup(base)
         if get is None:
             self.refuse(
                 f"'.{node.attr}' on a {type(base).__name__} (only a xacro namespace or a "
-                f"load_yaml dictionary has attributes)"
+                f"load_yaml dictionary has attributes; str, list, dict a few methods)"
             )
         return get(base, node.attr)
 
     def _Subscript(self, node):
         base = self(node.value)
-        if not isinstance(base, (str, list, tuple, dict, range)):
+        if not isinstance(base, (*SEQUENCES, dict, range)):
             self.refuse(f"subscript of a {type(base).__name__}")
         return base[self(node.slice)]
 
@@ -174,12 +200,13 @@ class _Eval:
         return tuple(self(e) for e in self._items(node.elts))
 
     def _Set(self, node):
-        return {self(e) for e in self._items(node.elts)}
+        return set(self._keys_spread([self(e) for e in self._items(node.elts)]))
 
     def _Dict(self, node):
         if any(k is None for k in node.keys):
             self.refuse("'**' in a dict literal")
-        return {self(k): self(v) for k, v in zip(node.keys, node.values, strict=True)}
+        pairs = [(self(k), self(v)) for k, v in zip(node.keys, node.values, strict=True)]
+        return dict(self._keys_spread(pairs, True))
 
     def _items(self, elts):
         for e in elts:
@@ -196,16 +223,16 @@ class _Eval:
         return v
 
     def _UnaryOp(self, node):
-        a = self(node.operand)
+        a = self.number(self(node.operand))
         return self.number(_UNARY[type(node.op)](a), a)
 
     def _IfExp(self, node):
         return self(node.body) if self(node.test) else self(node.orelse)
 
     def _Compare(self, node):
-        left = self(node.left)
+        left = self.number(self(node.left))
         for op, e in zip(node.ops, node.comparators, strict=True):
-            right = self(e)
+            right = self.number(self(e))  # a bounded size before comparing (containers nest)
             if not _COMPARE[type(op)](left, right):
                 return False
             left = right
@@ -215,13 +242,13 @@ class _Eval:
         op = type(node.op)
         if op not in _BINOPS:
             self.refuse(f"the operator {type(node.op).__name__}")
-        a, b = self(node.left), self(node.right)
+        a, b = self.number(self(node.left)), self.number(self(node.right))
         self._precheck(op, a, b)
         try:
             v = _BINOPS[op](a, b)
         except OverflowError:
             self.refuse("a number overflows", "number")
-        return self.text(self.number(v, a, b))
+        return self.number(v, a, b)
 
     def _precheck(self, op, a, b) -> None:
         """Refuse what would be too large before it is computed."""
@@ -232,27 +259,33 @@ class _Eval:
             self.refuse("a shift larger than 10**100", "number", MAX_INT)
         elif op is ast.Mult:
             for seq, n in ((a, b), (b, a)):
-                if isinstance(seq, _SEQUENCES) and _is_int(n) and n > 0:
-                    limit = MAX_TEXT if isinstance(seq, str) else MAX_ITEMS
+                if isinstance(seq, SEQUENCES) and _is_int(n) and n > 0:
+                    limit = MAX_TEXT if isinstance(seq, TEXTS) else MAX_ITEMS
                     if len(seq) * n > limit:
                         self.refuse(f"repeating to more than {limit:,} items", "size", limit)
-        elif op is ast.Add and isinstance(a, _SEQUENCES) and type(a) is type(b):
-            limit = MAX_TEXT if isinstance(a, str) else MAX_ITEMS
+        elif op is ast.Add and isinstance(a, SEQUENCES) and isinstance(b, SEQUENCES):
+            limit = MAX_TEXT if isinstance(a, TEXTS) else MAX_ITEMS
             if len(a) + len(b) > limit:
                 self.refuse(f"joining values to more than {limit:,} items", "size", limit)
-        elif op is ast.Mod and isinstance(a, str):
+        elif op is ast.Mod and isinstance(a, TEXTS):
             if size(b) > MAX_TEXT:
                 self.refuse(f"formatting more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-            for m in _FORMAT_WIDTH.finditer(a):
-                for w in m.groups():
-                    if w == "*" or (w is not None and int(w) > 1000):
-                        self.refuse(f"the format width {m.group(0)!r}", "size", MAX_TEXT)
+            if why := format_check(a):
+                self.refuse(why, "size", MAX_TEXT)
 
     def _Call(self, node):
-        func = self(node.func)
-        entry = self.calls.get(id(func))
-        if entry is None or entry[0] is not func:
-            name = getattr(func, "__name__", type(func).__name__)
+        f = node.func
+        method = None
+        if isinstance(f, ast.Attribute) and not f.attr.startswith("_"):
+            base = self(f.value)
+            method = methods().get((type(base), f.attr))
+            func = self._Attribute(f, base) if method is None else None
+        else:
+            func = self(f)
+        entry = self.calls.get(id(func)) if method is None else (method, None, True, method)
+        if entry is None or (method is None and entry[0] is not func):
+            name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
+            name = name or getattr(func, "__name__", type(func).__name__)
             self.refuse(f"calling {name!r} (only xacro's math and a few builtins may be called)")
         args = [self(a) for a in self._items(node.args)]
         kwargs = {}
@@ -260,53 +293,60 @@ class _Eval:
             if k.arg is None:
                 self.refuse("'**' arguments")
             kwargs[k.arg] = self(k.value)
-        for a in (*args, *kwargs.values()):
-            if size(a) > MAX_TEXT:
+        for a in (*args, *kwargs.values(), *((base,) if method else ())):
+            n, big = measure(a)
+            if big:
+                self.refuse("an argument larger than 10**100", "number", MAX_INT)
+            if n > MAX_TEXT:
                 self.refuse(f"an argument of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-            if (f := self._passed_function(a)) is not None:
-                name = getattr(f, "__name__", type(f).__name__)
+            if (p := self._passed_function(a, entry[0] in (isinstance, issubclass))) is not None:
+                name = getattr(p, "__name__", type(p).__name__)
                 self.refuse(f"passing the function {name!r} to another")
+        if entry[0] not in (isinstance, issubclass):  # map(int, …): int checked at each call
+            args = [self._checked(a) for a in args]
+            kwargs = {k: self._checked(a) for k, a in kwargs.items()}
         if entry[1] is not None and (why := entry[1](*args, **kwargs)):
             self.refuse(why, "size")
+        call = self._map if entry[3] is map else entry[3]
+        if method is None and args and _builds_table(entry[3]):  # set(…), dict(…), dotify(…)
+            args[0] = self._keys_spread(args[0], dict in getattr(entry[3], "__mro__", ()))
         try:
-            v = func(*args, **kwargs)
+            v = call(*args, **kwargs) if method is None else method(base, *args, **kwargs)
         except OverflowError:
             self.refuse("a number overflows", "number")
-        return self.text(self.number(v, *args))
-
-    def _passed_function(self, value):
-        """A function in ``value`` (or its items) that may not be handed to another function
-        (``map``, ``filter``, ``key=``): one not callable from here, or one that is only after a
-        check of its arguments (``range``)."""
-        stack = [value]
-        while stack:
-            v = stack.pop()
-            if callable(v):
-                entry = self.calls.get(id(v))
-                if entry is None or entry[0] is not v or entry[1] is not None:
-                    return v
-            elif isinstance(v, (list, tuple, set, frozenset)):
-                stack.extend(v)
-            elif isinstance(v, dict) and not hasattr(v, "root"):  # a xacro table: keys only
-                stack.extend(v.keys())
-                stack.extend(v.values())
-        return None
+        except TooLarge as exc:
+            self.refuse(str(exc), "size", MAX_TEXT)
+        return self.number(self.text(v), *args)
 
 
 def calls_of(root: Mapping, extra: Mapping[str, Callable] = ()) -> dict[int, tuple]:
     """The callables of xacro's global symbols ``root`` (and ``extra``) that :data:`FUNCTIONS`
     names: ``id → (object, check)``; ``check(*args)`` says why a call is refused, or None. A
-    function with a check may not be passed to another (``map(range, …)``)."""
+    function with a check may not be passed to another (``map(range, …)``) unless
+    :data:`~.xacro_bounds.PASSABLE` names it: ``id → (object, check, passable)``."""
     tables = [root, *(dict.get(root, ns) for ns in ("python", "math", "xacro"))]
     out: dict[int, tuple] = {}
     for name in FUNCTIONS:
         for table in tables:
             obj = dict.get(table, name) if isinstance(table, dict) else None
             if callable(obj):
-                out[id(obj)] = (obj, CHECKS.get(name))
+                out[id(obj)] = (obj, CHECKS.get(name), _passable(name), obj)
+    for name in FUNCTIONS:  # xacro's deprecated globals (``range``) warn on stderr at each call:
+        obj = dict.get(root, name)  # the namespaced one is called instead, and not passed
+        new = [dict.get(t, name) for t in tables[1:] if isinstance(t, dict) and name in t]
+        if callable(obj) and new and obj is not new[0] and callable(new[0]):
+            out[id(obj)] = (obj, CHECKS.get(name), False, new[0])
     for name, obj in dict(extra).items():
-        out[id(obj)] = (obj, CHECKS.get(name))
+        out[id(obj)] = (obj, CHECKS.get(name), _passable(name), obj)
     return out
+
+
+def _passable(name: str) -> bool:
+    return name not in CHECKS or name in PASSABLE
+
+
+def _builds_table(f) -> bool:
+    return isinstance(f, type) and issubclass(f, (set, frozenset, dict))
 
 
 def _is_int(v) -> bool:
@@ -327,24 +367,6 @@ def _dotted_lookup(base):
     return None
 
 
-def _describe(node) -> str:
-    names = {
-        "ListComp": "a list comprehension",
-        "SetComp": "a set comprehension",
-        "DictComp": "a dict comprehension",
-        "GeneratorExp": "a generator expression",
-        "Lambda": "a lambda",
-        "JoinedStr": "an f-string",
-        "FormattedValue": "an f-string",
-        "NamedExpr": "':='",
-        "Starred": "a starred '*' item",
-        "Await": "await",
-        "Yield": "yield",
-        "YieldFrom": "yield",
-    }
-    return names.get(type(node).__name__, f"'{type(node).__name__}'")
-
-
 def evaluate(expr, symbols, budget: Budget, calls: Mapping[int, tuple] | None = None):
     """The value of the xacro expression ``expr`` with names from ``symbols`` (a mapping)."""
     if not isinstance(expr, str):
@@ -354,9 +376,6 @@ def evaluate(expr, symbols, budget: Budget, calls: Mapping[int, tuple] | None = 
     if len(expr) > MAX_EXPRESSION:
         ev.refuse(f"longer than {MAX_EXPRESSION:,} characters", "size", MAX_EXPRESSION)
     tree = ast.parse(expr.strip(), "<expression>", mode="eval")
-    value = ev(tree)
-    n = size(value)
-    if n > MAX_TEXT:
-        ev.refuse(f"a value of more than {MAX_TEXT:,} characters", "size", MAX_TEXT)
-    budget.produce(n, f"expression {short(expr)}")
+    value = ev.text(ev(tree))
+    budget.produce(size(value), f"expression {short(expr)}")
     return value

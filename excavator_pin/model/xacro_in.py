@@ -14,8 +14,9 @@ A model file is data, never code: ``${…}`` and ``$(eval …)`` are evaluated b
 :mod:`.xacro_eval` (an AST whitelist, not Python's ``eval``), ``$(env NAME)`` is refused and
 ``$(optenv NAME DEFAULT)`` is DEFAULT, and the expansion is bounded while it runs
 (:mod:`.xacro_bounds`). The loader's limits hold: the xacro file and every file it includes or
-``load_yaml`` reads must lie, symlinks resolved, inside the file's own package (or folder) or a
-package root, each at most :data:`~.urdf_tree.MAX_URDF_BYTES`; the expanded URDF is checked
+``load_yaml`` reads must be a regular file and lie, symlinks resolved, inside the file's own
+package (or folder) or a package root (each match of a glob too), each at most
+:data:`~.urdf_tree.MAX_URDF_BYTES`; the expanded URDF is checked
 like any other. It is written to a temporary file of this process
 (:func:`expand_to_file`), which the loader reads; the CLI copies it beside the outputs.
 """
@@ -30,12 +31,14 @@ import math
 import os
 import re
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from ..errors import ExcavatorModelError
 from .urdf_tree import MAX_URDF_BYTES
+from .xacro_bounds import MAX_MESSAGE, crowded, one_line, short
 from .xacro_eval import MATH, Budget, calls_of, evaluate
 
 __all__ = ["expand", "expand_to_file", "is_xacro"]
@@ -127,11 +130,17 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
             f"({roots}); add its package with --package-dir NAME=PATH",
         )
 
+    def not_regular(what: str, f) -> None:  # a FIFO, a device, a folder: never opened
+        with contextlib.suppress(OSError):  # missing: xacro says so (or skips it, optional)
+            if not stat.S_ISREG(os.stat(os.path.realpath(f)).st_mode):
+                budget.refuse("path", f"{what} {str(f)!r} is not a regular file")
+
     def guarded_parse(inp, filename=None):
         if filename is not None:
             f = Path(filename)
             if str(f) != str(path) and not _inside(f, allowed):
                 outside("includes", f)
+            not_regular("include", f)
             if f.is_file() and f.stat().st_size > MAX_URDF_BYTES:
                 budget.refuse("size", f"include {str(f)!r} is larger than {MAX_URDF_BYTES:,} bytes")
             if f.is_file():
@@ -143,9 +152,13 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
         names = [spec]
         if re.search("[*[?]+", spec):  # a glob: its folder checked before it is listed
             folder = os.path.dirname(re.split("[*[?]", spec, maxsplit=1)[0])
+            if ".." in Path(spec[len(folder) :]).parts:  # past the folder checked
+                budget.refuse("path", f"include {short(spec, 200)}: no '..' after a wildcard")
             if not _inside(Path(folder), allowed):
                 outside("includes", spec)
             names = sorted(glob.glob(spec))
+            if not all(_inside(Path(n), allowed) for n in names):  # a match through a link
+                outside("includes", spec)  # named by the pattern only, no match
             if not names:
                 xacro.warning(xacro.include_no_matches_msg.format(spec))
         for name in names:
@@ -156,6 +169,7 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
         f = Path(abs_filename(spec))
         if not _inside(f, allowed):
             outside("reads (load_yaml)", f)
+        not_regular("load_yaml", f)
         if not f.is_file() or f.stat().st_size > MAX_URDF_BYTES:
             budget.refuse(
                 "size",
@@ -216,16 +230,57 @@ def _patched(xacro, find, allowed: list[Path], path: Path) -> Iterator[Budget]:
     for m, new in ((xacro, module), (sa, subst)):
         for k, v in new.items():
             setattr(m, k, v)
+    compose = vars(loader).get("compose_node") if loader is not None else None
+    if loader is not None:
+        _guard_yaml_keys(loader, budget)
+        base = loader.compose_node
+
+        def ticking(self, parent, index):  # PyYAML parses a 4 MB file for tens of seconds
+            budget.tick()
+            return base(self, parent, index)
+
+        loader.compose_node = ticking
     try:
         yield budget
     finally:
         for m, k, v in saved:
             setattr(m, k, v)
+        if loader is not None:
+            if compose is None:
+                del loader.compose_node
+            else:
+                loader.compose_node = compose
         if loader is not None and "yaml_constructors" in vars(loader):
             if tags:
                 loader.yaml_constructors = tags
             else:  # it had no table of its own: inherits SafeConstructor's again
                 del loader.yaml_constructors
+
+
+def _guard_yaml_keys(loader, budget: Budget) -> None:
+    """YAML mappings and sets of many distinct keys of one hash (``i * (2**61 - 1)``) are
+    refused before PyYAML builds them (quadratic: minutes for a file of 100,000 keys)."""
+    import yaml
+
+    for tag in ("tag:yaml.org,2002:map", "tag:yaml.org,2002:set"):
+        plain = yaml.constructor.SafeConstructor.yaml_constructors[tag]
+
+        def guarded(constructor, node, plain=plain):
+            if isinstance(node, yaml.MappingNode):
+                keys = (
+                    constructor.construct_object(k)
+                    for k, _ in node.value
+                    if isinstance(k, yaml.ScalarNode) and k.tag != "tag:yaml.org,2002:merge"
+                )
+                if crowded(keys):
+                    budget.refuse(
+                        "size",
+                        f"load_yaml: a mapping of many keys of one hash "
+                        f"(line {node.start_mark.line + 1})",
+                    )
+            return plain(constructor, node)
+
+        loader.add_constructor(tag, guarded)
 
 
 def _safe_loader():
@@ -303,7 +358,7 @@ def expand(
         own = (budget.refused if budget else None) or _model_error(exc)
         if own is not None:
             raise own from None
-        text = " ".join(str(exc).split()) or type(exc).__name__
+        text = one_line(str(exc) or type(exc).__name__, MAX_MESSAGE)
         raise ExcavatorModelError(f"{path}: xacro cannot expand it: {text}") from None
     if budget.refused is not None:  # refused, and the refusal caught inside xacro
         raise budget.refused
