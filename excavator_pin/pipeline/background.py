@@ -93,6 +93,7 @@ class Background(Generic[T]):
             data = pipe.read()
         _, status = os.waitpid(self._pid, 0)
         self._pid = None
+        # safe: the bytes come through a pipe from this process's own forked child
         ok, value = pickle.loads(data) if data else (False, f"exit status {status}")
         if not ok or status != 0:
             self._value = self._job()  # raises the child's error here (or succeeds this time)
