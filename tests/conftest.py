@@ -16,6 +16,16 @@ REPO = Path(__file__).resolve().parents[1]
 MODELS = REPO / "models"
 DEFAULT_URDF = MODELS / "excavator_16t.urdf"
 
+#: roles of examples/my_excavator.urdf, which names its joints its own way (docs/guide/compare.md)
+EXAMPLE_ROLES = {
+    "swing": "slew",
+    "boom": "boom_joint",
+    "arm": "stick_joint",
+    "bucket": "bucket_joint",
+    "tip": "edge",
+    "payload": "soil_centroid",
+}
+
 #: roles of the "user" URDF written by :func:`make_user_urdf`
 USER_ROLES = {
     "swing": "slew_joint",

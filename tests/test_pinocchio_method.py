@@ -8,20 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXAMPLE_ROLES
 
 import excavator_pin as ep
 from excavator_pin.cli import main
 from excavator_pin.cycle.ground import Ground
 
 REPO = Path(__file__).resolve().parents[1]
-USER_ROLES = {
-    "swing": "slew",
-    "boom": "boom_joint",
-    "arm": "stick_joint",
-    "bucket": "bucket_joint",
-    "tip": "edge",
-    "payload": "soil_centroid",
-}
+USER_ROLES = EXAMPLE_ROLES
 MODELS = sorted(REPO.glob("models/*.urdf")) + [REPO / "examples" / "my_excavator.urdf"]
 TASKS = sorted(REPO.glob("tasks/*.toml")) + [REPO / "examples" / "my_cycle.toml"]
 VECTORS = "M_static M_dynamic P F_base M_base F_joint M_joint W Mw".split()

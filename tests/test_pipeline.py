@@ -11,7 +11,7 @@ import re
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import DEFAULT_URDF, REPO
+from conftest import DEFAULT_URDF, EXAMPLE_ROLES, REPO
 from machines import write_machines
 
 import excavator_pin as ep
@@ -26,9 +26,7 @@ from excavator_pin.pipeline.summary import summary
 PACKAGE = REPO / "excavator_pin"
 DEFAULT_TASK = (REPO / "tasks" / "default_cycle.toml").read_text(encoding="utf-8")
 EXAMPLE = REPO / "examples"
-EXAMPLE_ROLES = (
-    "swing=slew,boom=boom_joint,arm=stick_joint,bucket=bucket_joint,tip=edge,payload=soil_centroid"
-)
+ROLES_ARG = ",".join(f"{k}={v}" for k, v in EXAMPLE_ROLES.items())
 
 
 def _task(tmp_path, text, name="t.toml"):
@@ -149,7 +147,7 @@ def test_simulate_report_compare_and_study_agree(machine, tmp_path, capsys):
     else:
         urdf = EXAMPLE / "my_excavator.urdf"
         task = _task(tmp_path, _fast((EXAMPLE / "my_cycle.toml").read_text()), "my.toml")
-        roles = EXAMPLE_ROLES
+        roles = ROLES_ARG
         model_args = [str(urdf), "--roles", roles]
     sim = tmp_path / "sim"
     assert main(["simulate", *model_args, "--task", str(task), "--out", str(sim)]) == 0

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXAMPLE_ROLES
 
 import excavator_pin as ep
 from excavator_pin import _ranges
@@ -23,15 +24,7 @@ REPO = Path(__file__).resolve().parents[1]
 MODEL = REPO / "models" / "excavator_16t.urdf"
 LS_SIDECAR = REPO / "models" / "excavator_16t.load_sensing.hydraulics.toml"
 TASK = REPO / "tasks" / "default_cycle.toml"
-#: examples/my_excavator.urdf names its joints its own way (docs/guide/compare.md)
-MY_ROLES = {
-    "swing": "slew",
-    "boom": "boom_joint",
-    "arm": "stick_joint",
-    "bucket": "bucket_joint",
-    "tip": "edge",
-    "payload": "soil_centroid",
-}
+MY_ROLES = EXAMPLE_ROLES
 
 
 @pytest.fixture(scope="module")
