@@ -187,6 +187,15 @@ def hydraulics_of(exc: Excavator, choice: str | None, option: str = "--hydraulic
     return resolve_hydraulics(exc, path)  # a Path: always a file, even one named "sidecar"
 
 
+def hydraulics_source(hyd, choice: str | None):
+    """What the pipeline is given as ``hydraulics`` (:mod:`excavator_pin.drives.source`) for
+    :func:`hydraulics_of`'s ``hyd``: itself when loaded; else ``"none"`` when ``--hydraulics
+    none`` switched them off, ``"sidecar"`` when the URDF has none beside it."""
+    if hyd is not None:
+        return hyd
+    return NO_HYDRAULICS if choice == NO_HYDRAULICS else "sidecar"
+
+
 def load_model(args: argparse.Namespace) -> Excavator:
     """Load the excavator named by :func:`add_model_args`' arguments; warn about placeholder
     masses (:mod:`~excavator_pin.model.mass_check`, kept as ``args.model_warnings``; an error

@@ -15,12 +15,12 @@ from pathlib import Path
 from ..model.excavator import DEFAULT_ROLES
 from ..model.loader import load
 from . import (
-    NO_HYDRAULICS,
     CliError,
     add_hydraulics_arg,
     add_out_arg,
     check_out,
     hydraulics_of,
+    hydraulics_source,
     output_dir,
     parse_roles,
 )
@@ -137,7 +137,10 @@ def run(args) -> int:
     for exc in models.values():
         check_masses(exc)
     # each model's own sidecar by default, or one file for all, or none
-    hydraulics = [hydraulics_of(exc, args.hydraulics) or NO_HYDRAULICS for exc in models.values()]
+    hydraulics = [
+        hydraulics_source(hydraulics_of(exc, args.hydraulics), args.hydraulics)
+        for exc in models.values()
+    ]
     fit = getattr(args, "fit_task", False)
     runs = run_models(models, task, fit=fit, hydraulics=hydraulics)
     for run_ in runs:

@@ -19,6 +19,7 @@ from . import (
     add_out_arg,
     check_out,
     hydraulics_of,
+    hydraulics_source,
     load_model,
     output_dir,
 )
@@ -58,7 +59,6 @@ def run(args) -> int:
     from ..cycle.task_file import load_task
     from ..drives.cycle_drives import drive_summary
     from ..drives.limits import verdict_line
-    from ..drives.source import SIDECAR
     from ..pipeline import run_cycle
     from ..pipeline.save import cycle_figures
     from ..viewer.report import write_report
@@ -66,7 +66,7 @@ def run(args) -> int:
 
     task = load_task(args.task)
     off = args.hydraulics == NO_HYDRAULICS
-    run_ = run_cycle(exc, task, hydraulics=hyd or (NO_HYDRAULICS if off else SIDECAR))
+    run_ = run_cycle(exc, task, hydraulics=hydraulics_source(hyd, args.hydraulics))
     result, drives = run_.result, run_.drives
     notes = list(result.summary.warnings)
     if hyd is None:

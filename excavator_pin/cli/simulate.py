@@ -8,18 +8,17 @@ from pathlib import Path
 from ..cycle.dynamics import METHODS
 from ..cycle.task_file import load_task
 from ..drives.cycle_drives import drive_summary
-from ..drives.source import SIDECAR
 from ..errors import DriveLimitError, TaskError
 from ..pipeline import CYCLE_OUTPUTS, run_cycle, write
 from ..pipeline.summary import NO_HYDRAULICS_NOTE
 from . import (
-    NO_HYDRAULICS,
     CliError,
     add_hydraulics_arg,
     add_model_args,
     add_out_arg,
     check_out,
     hydraulics_of,
+    hydraulics_source,
     load_model,
     output_dir,
 )
@@ -159,7 +158,7 @@ def run(args) -> int:
     run_ = run_cycle(
         exc,
         task,
-        hydraulics=hyd or (NO_HYDRAULICS if args.hydraulics == NO_HYDRAULICS else SIDECAR),
+        hydraulics=hydraulics_source(hyd, args.hydraulics),
         method=getattr(args, "method", "fast"),
         slope=slope,
         fit_task=getattr(args, "fit_task", False),

@@ -61,7 +61,8 @@ def write_fitted(folder: Path, run: CycleRun, name: str = FITTED) -> Path:
 def cycle_figures(run: CycleRun, folder: str | Path) -> list[Path]:
     """All of ``run``'s figures drawn into ``folder`` in this process, one after the other
     (figure 2 a–d, the drives, the energy bill; the report's), their paths."""
-    return _draw_rest(run, folder, _envelope(run)) + _draw_child(run, folder, _envelope(run))
+    env = _envelope(run)
+    return _draw_rest(run, folder, env) + _draw_child(run, folder, env)
 
 
 def _envelope(run: CycleRun):
