@@ -159,6 +159,9 @@ def test_simulate_report_compare_and_study_agree(machine, tmp_path, capsys):
     assert main(args) == 0
     page = html.unescape((rep / "report.html").read_text())
     assert _verdict_line(page) == _verdict_line(printed)
+    word = _verdict_line(printed).split(": ", 1)[1].split(";")[0]  # feasible / NOT feasible (…)
+    glance = "<th scope=row>the drives can do the cycle (drive limits)</th><td>"
+    assert f"{glance}{word}</td>" in page  # first in "At a glance"
     cmp = tmp_path / "cmp"
     cmp_roles = ["--roles", f"1:{roles}"] if roles else []
     assert main(["compare", str(urdf), *cmp_roles, "--task", str(task), "--out", str(cmp)]) == 0

@@ -58,7 +58,7 @@ def run(args) -> int:
 
     from ..cycle.task_file import load_task
     from ..drives.cycle_drives import drive_summary
-    from ..drives.limits import verdict_line
+    from ..drives.limits import verdict_line, verdict_word
     from ..pipeline import run_cycle
     from ..pipeline.save import cycle_figures
     from ..viewer.report import write_report
@@ -110,6 +110,7 @@ def run(args) -> int:
             hydraulics=hyd,
             scene=scene,
             notes=notes,
+            verdict=verdict_word(run_.limits) if run_.limits is not None else None,
         )
         size = path.stat().st_size
     out = Path(args.out) / "report.html"

@@ -42,6 +42,7 @@ __all__ = [
     "limits_summary",
     "swing_torques",
     "verdict_line",
+    "verdict_word",
 ]
 
 #: the use above 1 that still counts as within a limit [-]: the rounding of a cycle computed
@@ -237,9 +238,12 @@ def verdict_line(check: LimitCheck) -> str:
     highest use of a limit: swing torque 0.97, …`` (simulate prints it, the report shows it)."""
     top = sorted(check.peak().items(), key=lambda kv: -kv[1])[:3]
     most = ", ".join(f"{d} {lim} {u:.2f}" for (d, lim), u in top)
-    n = len(check.violations)
-    verdict = "feasible" if check.feasible else f"NOT feasible ({n} violated)"
-    return f"drive limits: {verdict}; highest use of a limit: {most}"
+    return f"drive limits: {verdict_word(check)}; highest use of a limit: {most}"
+
+
+def verdict_word(check: LimitCheck) -> str:
+    """``feasible`` or ``NOT feasible (N violated)``: the verdict's own words."""
+    return "feasible" if check.feasible else f"NOT feasible ({len(check.violations)} violated)"
 
 
 def swing_torques(hyd) -> tuple[float, float] | None:

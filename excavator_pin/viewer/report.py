@@ -94,6 +94,7 @@ def report_html(
     scene: str | None = None,
     notes: Sequence[str] = (),
     title: str | None = None,
+    verdict: str | None = None,
 ) -> str:
     """The report page as one HTML string (self-contained; opens offline).
 
@@ -120,7 +121,7 @@ def report_html(
         (
             "summary",
             "At a glance",
-            tables.glance(excavator, result, envelope, drives, digging_forces),
+            tables.glance(excavator, result, envelope, drives, digging_forces, verdict),
         ),
     ]
     if scene is not None:

@@ -279,7 +279,9 @@ def _lift_cell(rated: np.ndarray, limit: np.ndarray) -> str:
     return f'<td class="num">{" / ".join(parts)}</td>'
 
 
-def glance(exc, result, env, drives, digging_forces) -> str:
+def glance(exc, result, env, drives, digging_forces, verdict: str | None = None) -> str:
+    """The "At a glance" table; ``verdict``: the drive limits' verdict (feasible or not), the
+    same words simulate prints, first when given."""
     d = result.summary.to_dict()
     facts = [
         ("operating mass", f"{exc.total_mass:,.0f} kg"),
@@ -303,5 +305,7 @@ def glance(exc, result, env, drives, digging_forces) -> str:
             ("peak pump power", f"{s['pump_power_peak_W'] / 1e3:.1f} kW"),
             ("least stability margin", f"{s['stability']['stability_margin_min_m']:.2f} m"),
         ]
+    if verdict is not None:
+        facts.insert(0, ("the drives can do the cycle (drive limits)", verdict))
     rows = "".join(f"<tr><th scope=row>{esc(k)}</th>{_td(v)}</tr>" for k, v in facts)
     return f'<table class="kv glance"><tbody>{rows}</tbody></table>'
