@@ -87,7 +87,7 @@ def main(repeat: int = 5) -> None:
         _python(
             "import time; t = time.perf_counter(); from excavator_pin.cli import build_parser; "
             "build_parser(); import pandas, matplotlib.figure, excavator_pin.viewer.scene, "
-            "excavator_pin.drives.rating_figures, excavator_pin.workspace.figures; "
+            "excavator_pin.ratings.figures, excavator_pin.workspace.figures; "
             "print(time.perf_counter() - t)"
         )
         for _ in range(repeat)

@@ -32,11 +32,11 @@ sys.path.insert(0, str(REPO))
 def parts(job) -> dict[str, float]:
     """CPU seconds of each part of one job (the same calls as ``evaluate``)."""
     from excavator_pin.cycle.task_file import parse_task
-    from excavator_pin.drives.iso6015 import iso6015
-    from excavator_pin.drives.iso10567 import lift_capacity
     from excavator_pin.drives.sidecar import hydraulics_from_mapping
     from excavator_pin.model.loader import load
     from excavator_pin.model.working_range import envelope
+    from excavator_pin.ratings.iso6015 import iso6015
+    from excavator_pin.ratings.iso10567 import lift_capacity
     from excavator_pin.simulation import simulate_with_drives
     from excavator_pin.study.evaluate import machine_files
     from excavator_pin.workspace.sweep import sweep

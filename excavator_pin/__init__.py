@@ -34,15 +34,11 @@ if TYPE_CHECKING:
         DriveStates,
         Footprint,
         Hydraulics,
-        LiftCapacity,
         LimitCheck,
         RetimedCycle,
         StabilityResult,
-        ToolForce,
         check_limits,
         drive_states,
-        iso6015,
-        lift_capacity,
         load_hydraulics,
         retime,
         stability,
@@ -73,6 +69,7 @@ if TYPE_CHECKING:
         tip_position,
     )
     from .pipeline import CycleRun, run_cycle
+    from .ratings import LiftCapacity, ToolForce, iso6015, lift_capacity
     from .simulation import simulate
     from .workspace import DiggingForce, Grid, WorkspaceResult, WorldWrench, static_moments, sweep
 
@@ -96,12 +93,12 @@ _SOURCES = {
     "DriveStates": ".drives",
     "Footprint": ".drives",
     "Hydraulics": ".drives",
-    "LiftCapacity": ".drives",
+    "LiftCapacity": ".ratings",
     "StabilityResult": ".drives",
-    "ToolForce": ".drives",
+    "ToolForce": ".ratings",
     "drive_states": ".drives",
-    "iso6015": ".drives",
-    "lift_capacity": ".drives",
+    "iso6015": ".ratings",
+    "lift_capacity": ".ratings",
     "load_hydraulics": ".drives",
     "stability": ".drives",
     "LimitCheck": ".drives",

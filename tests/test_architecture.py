@@ -31,7 +31,8 @@ ALLOWED = {
     "workspace": {"model"},
     "drives": {"model", "cycle", "workspace"},
     "energy": {"model", "cycle", "drives"},
-    "viewer": {"model", "cycle", "workspace", "drives", "energy"},
+    "ratings": {"model", "cycle", "workspace", "drives"},
+    "viewer": {"model", "cycle", "workspace", "drives", "energy", "ratings"},
     # the cycle pipeline: every stage of a cycle in one place, its files
     "pipeline": {"model", "cycle", "workspace", "drives", "energy", "output"},
     # a pipeline above the top-level ones: many machines and tasks through simulate/compare
@@ -40,6 +41,7 @@ ALLOWED = {
         "cycle",
         "workspace",
         "drives",
+        "ratings",
         "energy",
         "pipeline",
         "simulation",

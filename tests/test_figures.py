@@ -21,14 +21,15 @@ import excavator_pin
 from excavator_pin.compare import figures as compare_figures
 from excavator_pin.compare import run_models
 from excavator_pin.cycle import figures as cycle_figures
-from excavator_pin.drives import drive_figures, rating_figures
+from excavator_pin.drives import drive_figures
 from excavator_pin.drives.cycle_drives import cycle_drives
-from excavator_pin.drives.iso6015 import iso6015
-from excavator_pin.drives.iso10567 import lift_capacity, load_point_pose
 from excavator_pin.drives.sidecar import load_hydraulics
 from excavator_pin.drives.stability import segment_masses
 from excavator_pin.drives.stability_map import FLAT_MARGIN, flat_note, stability_map
 from excavator_pin.model import kinematics as kin
+from excavator_pin.ratings import figures as rating_figures
+from excavator_pin.ratings.iso6015 import iso6015
+from excavator_pin.ratings.iso10567 import lift_capacity, load_point_pose
 from excavator_pin.workspace import figures as workspace_figures
 
 UNIT = re.compile(r"\[[^\]]+\]")

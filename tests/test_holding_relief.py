@@ -13,10 +13,10 @@ from conftest import DEFAULT_URDF
 
 import excavator_pin
 from excavator_pin.cli import main
-from excavator_pin.drives.iso6015 import iso6015
-from excavator_pin.drives.iso10567 import lift_capacity
 from excavator_pin.drives.sidecar import hydraulics_from_mapping
 from excavator_pin.errors import HydraulicsError
+from excavator_pin.ratings.iso6015 import iso6015
+from excavator_pin.ratings.iso10567 import lift_capacity
 
 SIDECAR = Path(DEFAULT_URDF).parent / "excavator_16t.hydraulics.toml"
 GRID = (7, 7, 13)

@@ -10,17 +10,17 @@ from conftest import DEFAULT_URDF, USER_ROLES, make_massless_beyond
 
 import excavator_pin
 from excavator_pin.drives.hydraulics import CYLINDER_ROLES, drive_states
-from excavator_pin.drives.iso6015 import iso6015, max_radius_bucket_angle
-from excavator_pin.drives.iso10567 import (
+from excavator_pin.drives.sidecar import load_hydraulics
+from excavator_pin.drives.stability import support_moments
+from excavator_pin.errors import GridError, HydraulicsError
+from excavator_pin.model.excavator import JOINT_ROLES
+from excavator_pin.ratings.iso6015 import iso6015, max_radius_bucket_angle
+from excavator_pin.ratings.iso10567 import (
     HYDRAULIC_FACTOR,
     TIPPING_FACTOR,
     lift_capacity,
     load_point_pose,
 )
-from excavator_pin.drives.sidecar import load_hydraulics
-from excavator_pin.drives.stability import support_moments
-from excavator_pin.errors import GridError, HydraulicsError
-from excavator_pin.model.excavator import JOINT_ROLES
 
 #: Doosan DX140LCR (14.7 t): bucket 103 kN, arm 55.9 kN (reference data). A 16 t machine is
 #: heavier and the brief's class is bucket ≈ 100 kN, arm 55–75 kN: the accepted bands.
@@ -275,7 +275,7 @@ def test_role_order_is_the_packages(hyd):
 
 def test_slip_limit_is_the_first_slip_with_the_machine_still_on_the_ground():
     """Brute force over F: the slip limit is the first F > 0 where |H| ≥ μ·V with V > 0."""
-    from excavator_pin.drives.iso6015 import _slip_limit
+    from excavator_pin.ratings.iso6015 import _slip_limit
 
     rng = np.random.default_rng(4)
     mu = 0.5

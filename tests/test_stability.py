@@ -8,7 +8,6 @@ import pytest
 from conftest import DEFAULT_URDF, make_massless_beyond
 
 import excavator_pin
-from excavator_pin.drives.iso6015 import linear_limit
 from excavator_pin.drives.sidecar import load_hydraulics
 from excavator_pin.drives.stability import (
     TIPPING_LINES,
@@ -20,6 +19,7 @@ from excavator_pin.drives.stability import (
     support_moments,
 )
 from excavator_pin.model import kinematics as kin
+from excavator_pin.ratings.iso6015 import linear_limit
 from excavator_pin.workspace.statics import point_force_moments, static_moments
 
 

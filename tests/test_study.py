@@ -14,11 +14,11 @@ import pytest
 
 import excavator_pin
 from excavator_pin.cli import main
-from excavator_pin.drives.iso6015 import iso6015
 from excavator_pin.drives.sidecar import load_hydraulics
 from excavator_pin.errors import StudyError
 from excavator_pin.model.design import DEFAULT_DESIGN
 from excavator_pin.model.urdf_writer import hydraulics_toml, urdf_string
+from excavator_pin.ratings.iso6015 import iso6015
 from excavator_pin.study.evaluate import evaluate
 from excavator_pin.study.parameters import apply_design, design_parameters
 from excavator_pin.study.run import jobs, run

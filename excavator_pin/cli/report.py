@@ -61,8 +61,8 @@ def run(args) -> int:
     from ..drives.limits import verdict_line, verdict_word
     from ..pipeline import run_cycle
     from ..pipeline.save import cycle_figures
+    from ..ratings.brochure import rating_figures, ratings
     from ..viewer.report import write_report
-    from .rate import rating_figures, ratings
 
     task = load_task(args.task)
     off = args.hydraulics == NO_HYDRAULICS

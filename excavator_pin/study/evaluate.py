@@ -32,8 +32,6 @@ from pathlib import Path
 
 from .._toml import tomllib
 from ..cycle.task_file import parse_task
-from ..drives.iso6015 import iso6015
-from ..drives.iso10567 import lift_capacity
 from ..drives.sidecar import hydraulics_from_mapping
 from ..errors import ExcavatorPinError, UnreachableError
 from ..model.design import DESIGNS
@@ -43,6 +41,8 @@ from ..model.urdf_writer import hydraulics_toml, urdf_string
 from ..model.working_range import envelope
 from ..pipeline import run_cycle
 from ..pipeline import summary as cycle_summary
+from ..ratings.iso6015 import iso6015
+from ..ratings.iso10567 import lift_capacity
 from ..workspace.sweep import sweep
 from .parameters import SIDECAR_PREFIX, apply_design, apply_sidecar
 

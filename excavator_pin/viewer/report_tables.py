@@ -21,8 +21,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..cycle.results import CycleResult
     from ..drives.cycle_drives import CycleDrives
     from ..drives.hydraulics import Hydraulics
-    from ..drives.iso6015 import ToolForce
-    from ..drives.iso10567 import LiftCapacity
+    from ..ratings.iso6015 import ToolForce
+    from ..ratings.iso10567 import LiftCapacity
 
 
 def esc(text: object) -> str:

@@ -26,13 +26,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._repr import compact_repr
+from ..drives.hydraulics import Hydraulics
+from ..drives.stability import segment_centres, segment_masses, support_moments
 from ..errors import ExcavatorModelError, GridError
 from ..model import kinematics as kin
 from ..model.excavator import JOINT_ROLES, Excavator
 from ..workspace.statics import point_force_moments, static_moments
-from .hydraulics import Hydraulics
 from .iso6015 import linear_limit
-from .stability import segment_centres, segment_masses, support_moments
 
 if TYPE_CHECKING:  # imported where used: slow to import
     import pandas as pd

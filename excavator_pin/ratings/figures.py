@@ -14,11 +14,11 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from .._layout import drop_overlapping
+from ..drives.hydraulics import CYLINDER_ROLES, Hydraulics
+from ..drives.stability import Footprint
 from ..model.excavator import JOINT_ROLES
-from .hydraulics import CYLINDER_ROLES, Hydraulics
 from .iso6015 import ToolForce
 from .iso10567 import DIRECTIONS, LiftCapacity
-from .stability import Footprint
 
 __all__ = [
     "cylinder_figure",

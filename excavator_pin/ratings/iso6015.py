@@ -33,12 +33,12 @@ import numpy as np
 
 from .._budget import check_memory
 from .._repr import compact_repr
+from ..drives.hydraulics import CYLINDER_ROLES, Hydraulics
+from ..drives.stability import support_moments
 from ..errors import HydraulicsError
 from ..model import kinematics as kin
 from ..model.excavator import JOINT_ROLES, Excavator
 from ..workspace.statics import point_force_moments, static_moments
-from .hydraulics import CYLINDER_ROLES, Hydraulics
-from .stability import support_moments
 
 if TYPE_CHECKING:  # imported where used: slow to import
     import pandas as pd
