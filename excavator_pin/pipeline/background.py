@@ -93,8 +93,9 @@ class Background(Generic[T]):
             data = pipe.read()
         _, status = os.waitpid(self._pid, 0)
         self._pid = None
-        # safe: the bytes come through a pipe from this process's own forked child
-        ok, value = pickle.loads(data) if data else (False, f"exit status {status}")
+        ok, value = False, f"exit status {status}"
+        if data:
+            ok, value = pickle.loads(data)  # safe: from this process's own forked child
         if not ok or status != 0:
             self._value = self._job()  # raises the child's error here (or succeeds this time)
         else:

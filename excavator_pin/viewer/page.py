@@ -39,7 +39,7 @@ _COMMAND = re.compile(
 
 _SEEK_JS = """
 function excavatorPinSeek() {
-  var m = /(?:^#|&)t=([-+0-9.eE]+)/.exec(window.location.hash);
+  var m = /(?:^#|&)t=([-+0-9.eE]+)/.exec(window.location.hash);  // safe: a RegExp match
   if (!m || viewer.animator.actions.length === 0) { return; }
   viewer.animator.play();
   viewer.animator.pause();
